@@ -1,0 +1,23 @@
+"""Offscreen pictures of scenes (OSMesa on machines without a GPU)."""
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "osmesa")
+os.environ.setdefault("PYOPENGL_PLATFORM", os.environ["MUJOCO_GL"])
+
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def render_rgb(model: mujoco.MjModel, data: mujoco.MjData, width: int = 640, height: int = 480,
+               camera: str = "side") -> np.ndarray:
+    """An (height, width, 3) uint8 image of `data` from the named camera."""
+    with mujoco.Renderer(model, height=height, width=width) as renderer:
+        renderer.update_scene(data, camera=camera)
+        return renderer.render()
+
+
+def save_png(image: np.ndarray, path) -> None:
+    import matplotlib.image
+
+    matplotlib.image.imsave(path, image)

@@ -1,0 +1,193 @@
+"""Bin scenes: the hand over a bin holding a pile of one object kind.
+
+One compiled model serves every pile of a (kind, size, n_objects, bin): a pile
+is just a qpos, dropped from random poses drawn from a seed and settled in
+MuJoCo C. Settled piles are cached on disk as plain .npy arrays, keyed by a
+hash of the compiled model and the seed, so a grasp starts from a settled pile
+without settling it again.
+"""
+
+import dataclasses
+import hashlib
+import os
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from mogx.models import barrett_constants as bh
+from mogx.models.barrett import BIN_BIT, HAND_BIT, OBJECT_BIT, add_barrett_hand
+from mogx.models.objects import ObjectModel, add_object, check_size, object_model
+
+N_OBJECTS_RANGE = (1, 200)
+OBJECT_COLLISION = dict(contype=OBJECT_BIT, conaffinity=OBJECT_BIT | HAND_BIT | BIN_BIT)
+BIN_COLLISION = dict(contype=BIN_BIT, conaffinity=OBJECT_BIT | HAND_BIT)
+PARK_HEIGHT_M = 0.40  # wrist height that keeps the open hand clear of any pile
+SETTLE_MAX_S = 2.0
+SETTLE_SPEED_M_S = 0.02  # a pile is settled when no object moves faster than this
+
+
+@dataclasses.dataclass(frozen=True)
+class BinConfig:
+    """A square bin on the floor. Inner size and walls in metres."""
+    inner_m: float = 0.22
+    wall_height_m: float = 0.07
+    wall_thickness_m: float = 0.01
+
+    def __post_init__(self):
+        for field in dataclasses.fields(self):
+            value = getattr(self, field.name)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"BinConfig.{field.name} must be a positive length in metres, got {value!r}")
+
+
+@dataclasses.dataclass(frozen=True)
+class SceneConfig:
+    """What a scene is made of: which objects, how many, in which bin."""
+    kind: str = "sphere"
+    size: str = "large"
+    n_objects: int = 40
+    bin: BinConfig = BinConfig()
+    timestep_s: float = 0.002
+
+    def __post_init__(self):
+        check_size(self.kind, self.size)
+        lo, hi = N_OBJECTS_RANGE
+        if not (isinstance(self.n_objects, (int, np.integer)) and lo <= self.n_objects <= hi):
+            raise ValueError(f"n_objects must be an integer in [{lo}, {hi}], got {self.n_objects!r}")
+        if not (np.isfinite(self.timestep_s) and 0 < self.timestep_s <= 0.01):
+            raise ValueError(f"timestep_s must be in (0, 0.01] s, got {self.timestep_s!r}")
+
+
+def object_body_names(n_objects: int) -> list[str]:
+    return [f"obj_{i:03d}" for i in range(n_objects)]
+
+
+def _add_bin(spec: mujoco.MjSpec, b: BinConfig) -> None:
+    spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[1, 1, 0.05],
+                            rgba=(0.8, 0.8, 0.8, 1), **BIN_COLLISION)
+    h, t, w = b.wall_height_m / 2, b.wall_thickness_m / 2, b.inner_m / 2
+    for i, (x, y, sx, sy) in enumerate([(w + t, 0, t, w + 2 * t), (-w - t, 0, t, w + 2 * t),
+                                        (0, w + t, w, t), (0, -w - t, w, t)]):
+        spec.worldbody.add_geom(name=f"bin_wall{i}", type=mujoco.mjtGeom.mjGEOM_BOX, pos=[x, y, h],
+                                size=[sx, sy, h], rgba=(0.55, 0.4, 0.3, 1), **BIN_COLLISION)
+
+
+def build_spec(config: SceneConfig) -> mujoco.MjSpec:
+    """The scene as an MjSpec: floor, bin, hand parked above, n objects (poses set per pile)."""
+    spec = mujoco.MjSpec()
+    spec.modelname = f"mogx_{config.kind}_{config.size}_{config.n_objects}"
+    spec.compiler.degree = False
+    spec.option.timestep = config.timestep_s
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    # MuJoCo C stops at the tolerance long before these caps; MJX needs the line search
+    # room to converge to the same answer (measured: 10 line-search steps drift by mm).
+    spec.option.iterations = 50
+    spec.option.ls_iterations = 50
+    spec.visual.global_.offwidth, spec.visual.global_.offheight = 1280, 960
+    spec.worldbody.add_light(pos=[0, -0.3, 1.2], dir=[0, 0.25, -1], diffuse=[0.8, 0.8, 0.8])
+    spec.worldbody.add_camera(name="side", pos=[0.45, -0.5, 0.5], xyaxes=[0.743, 0.669, 0, -0.329, 0.366, 0.871])
+    _add_bin(spec, config.bin)
+    add_barrett_hand(spec)
+    model = object_model(config.kind, config.size)
+    for i in range(config.n_objects):
+        add_object(spec, model, i, pos=[0, 0, 1 + i], quat=[1, 0, 0, 0], collision=OBJECT_COLLISION)
+    key = spec.add_key(name="home")
+    del key  # the home keyframe is the parked hand; filled in by compile_scene
+    return spec
+
+
+def compile_scene(config: SceneConfig) -> mujoco.MjModel:
+    """Compiles the scene; the hand's servos hold it parked above the bin."""
+    spec = build_spec(config)
+    model = spec.compile()
+    park = np.zeros(model.nu)
+    park[model.actuator(bh.WRIST_JOINTS[2]).id] = PARK_HEIGHT_M
+    qpos = model.qpos0.copy()
+    qpos[model.jnt_qposadr[model.joint(bh.WRIST_JOINTS[2]).id]] = PARK_HEIGHT_M
+    model.key_qpos[0], model.key_ctrl[0] = qpos, park
+    return model
+
+
+def drop_poses(config: SceneConfig, seed: int) -> np.ndarray:
+    """(n, 7) free-joint poses (pos, quat) on a jittered grid above the bin floor."""
+    rng = np.random.default_rng(seed)
+    radius = object_model(config.kind, config.size).radius_m
+    cell = 2.05 * radius
+    per_row = max(1, int((config.bin.inner_m - 0.004) // cell))
+    per_layer = per_row * per_row
+    order = rng.permutation(per_layer * (config.n_objects // per_layer + 1))[: config.n_objects]
+    poses = np.zeros((config.n_objects, 7))
+    for i, slot in enumerate(np.sort(order)):
+        layer, within = divmod(int(slot), per_layer)
+        row, col = divmod(within, per_row)
+        jitter = rng.uniform(-0.02, 0.02, 2) * cell
+        poses[i, 0] = (col + 0.5) * cell - per_row * cell / 2 + jitter[0]
+        poses[i, 1] = (row + 0.5) * cell - per_row * cell / 2 + jitter[1]
+        poses[i, 2] = radius + 0.005 + layer * cell
+        quat = rng.normal(size=4)
+        poses[i, 3:] = quat / np.linalg.norm(quat)
+    return poses
+
+
+def object_qpos_slice(model: mujoco.MjModel) -> slice:
+    """The qpos range of the objects' free joints (they come after the hand)."""
+    first = model.jnt_qposadr[model.joint("obj_000_free").id]
+    return slice(first, model.nq)
+
+
+def settle(model: mujoco.MjModel, config: SceneConfig, seed: int) -> tuple[np.ndarray, float]:
+    """Drops a pile and steps it until it rests: (qpos, settle time in s)."""
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, 0)
+    data.qpos[object_qpos_slice(model)] = drop_poses(config, seed).ravel()
+    mujoco.mj_forward(model, data)
+    obj_dofs = slice(model.jnt_dofadr[model.joint("obj_000_free").id], model.nv)
+    min_steps = int(0.3 / model.opt.timestep)
+    for step in range(int(SETTLE_MAX_S / model.opt.timestep)):
+        mujoco.mj_step(model, data)
+        if step > min_steps and step % 25 == 0:
+            speed = np.abs(data.qvel[obj_dofs]).reshape(-1, 6)[:, :3].max()
+            if speed < SETTLE_SPEED_M_S:
+                break
+    warnings = int(data.warning.number.sum())
+    if warnings or not np.isfinite(data.qpos).all():
+        raise RuntimeError(f"pile {config} seed {seed} did not settle cleanly ({warnings} MuJoCo warnings)")
+    data.qvel[:] = 0.0
+    return data.qpos.copy(), float(data.time)
+
+
+def objects_in_bin(model: mujoco.MjModel, qpos: np.ndarray, bin_config: BinConfig) -> np.ndarray:
+    """Per object, whether its centre lies inside the bin's inner volume."""
+    pos = qpos[object_qpos_slice(model)].reshape(-1, 7)[:, :3]
+    half = bin_config.inner_m / 2
+    return (np.abs(pos[:, 0]) < half) & (np.abs(pos[:, 1]) < half) & (pos[:, 2] > -0.001) & (pos[:, 2] < bin_config.wall_height_m + 0.1)
+
+
+def cache_dir() -> Path:
+    return Path(os.environ.get("MOGX_CACHE", Path.home() / ".cache" / "mogx")) / "piles"
+
+
+def model_hash(model: mujoco.MjModel) -> str:
+    """A content hash of the compiled model (its saved MJB bytes)."""
+    buffer = np.zeros(mujoco.mj_sizeModel(model), dtype=np.uint8)
+    mujoco.mj_saveModel(model, None, buffer)
+    return hashlib.sha256(buffer.tobytes()).hexdigest()[:16]
+
+
+def settled_piles(model: mujoco.MjModel, config: SceneConfig, seeds) -> np.ndarray:
+    """(len(seeds), nq) settled qpos, from the on-disk cache where present."""
+    root = cache_dir() / f"{config.kind}_{config.size}_{config.n_objects}_{model_hash(model)}"
+    root.mkdir(parents=True, exist_ok=True)
+    piles = []
+    for seed in seeds:
+        path = root / f"seed{int(seed)}.npy"
+        if path.exists():
+            piles.append(np.load(path, allow_pickle=False))
+            continue
+        qpos, _ = settle(model, config, int(seed))
+        tmp = path.with_suffix(f".tmp{os.getpid()}.npy")
+        np.save(tmp, qpos, allow_pickle=False)
+        os.replace(tmp, path)  # atomic: a half-written pile is never read
+        piles.append(qpos)
+    return np.stack(piles)

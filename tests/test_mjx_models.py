@@ -1,0 +1,38 @@
+"""Every scene runs in MJX, and MJX agrees with MuJoCo C on a small scene."""
+
+import jax
+import jax.numpy as jp
+import mujoco
+import numpy as np
+import pytest
+from mujoco import mjx
+
+from mogx.models.objects import OBJECT_KINDS, sizes_of
+from mogx.models.scene import SceneConfig, compile_scene, settled_piles
+
+
+@pytest.mark.parametrize("kind,size", [(k, s) for k in OBJECT_KINDS for s in sizes_of(k)])
+def test_every_scene_goes_through_put_model(kind, size):
+    # put_model checks that every colliding geom pair has an MJX collision function
+    mjx.put_model(compile_scene(SceneConfig(kind=kind, size=size, n_objects=40)))
+
+
+@pytest.mark.parametrize("kind", ["sphere", "cone", "torus"])  # primitives, convex meshes, capsule ring
+def test_mjx_steps_agree_with_mujoco_c(kind):
+    config = SceneConfig(kind=kind, size="large", n_objects=3)
+    model = compile_scene(config)
+    qpos = settled_piles(model, config, [0])[0]
+    data = mujoco.MjData(model)
+    data.qpos[:], data.ctrl[:] = qpos, model.key_ctrl[0]
+    # close the fingers so that the hand's drive is part of the comparison
+    for k in (1, 2, 3):
+        data.actuator(f"bh_f{k}").ctrl = 1.0
+    mx = mjx.put_model(model)
+    dx = mjx.make_data(model).replace(qpos=jp.asarray(data.qpos), ctrl=jp.asarray(data.ctrl))
+    step = jax.jit(mjx.step)
+    for _ in range(8):
+        dx = step(mx, dx)
+        mujoco.mj_step(model, data)
+    mjx_qpos = np.asarray(dx.qpos)
+    assert np.isfinite(mjx_qpos).all() and np.isfinite(np.asarray(dx.qvel)).all()
+    np.testing.assert_allclose(mjx_qpos, data.qpos, atol=1e-3)

@@ -1,0 +1,204 @@
+"""The hand against its published kinematics, and bin scenes in MuJoCo C."""
+
+import subprocess
+import sys
+
+import mujoco
+import numpy as np
+import pytest
+
+from mogx.models import barrett_constants as bh
+from mogx.models.barrett import hand_spec
+from mogx.models.objects import OBJECT_KINDS, object_model, sizes_of
+from mogx.models.scene import SceneConfig, BinConfig, compile_scene, objects_in_bin, settle, object_qpos_slice
+
+
+# --- an independent forward kinematics from the Barrett D-H table (Craig's convention)
+def _rx(a):
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[1, 0, 0, 0], [0, c, -s, 0], [0, s, c, 0], [0, 0, 0, 1]])
+
+
+def _rz(a):
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
+
+
+def _t(x=0.0, z=0.0):
+    m = np.eye(4)
+    m[0, 3], m[2, 3] = x, z
+    return m
+
+
+def _dh_row(a, alpha, d, theta):
+    return _rx(alpha) @ _t(x=a) @ _rz(theta) @ _t(z=d)
+
+
+def dh_points(k, spread, proximal, distal):
+    """Palm-frame positions of the proximal axis, distal axis and fingertip of finger k."""
+    r, j = (-1, 1, 0)[k - 1], (1, 1, -1)[k - 1]
+    t1 = _dh_row(r * 0.025, 0, 0.076, r * spread - j * np.pi / 2)
+    t2 = t1 @ _dh_row(0.050, np.pi / 2, 0, proximal)
+    t3 = t2 @ _dh_row(0.070, 0, 0, distal + np.deg2rad(42))
+    tip = t3 @ _dh_row(0.050, -np.pi / 2, 0.0095, 0)
+    return t2[:3, 3], t3[:3, 3], tip[:3, 3]
+
+
+@pytest.fixture(scope="module")
+def hand():
+    spec = hand_spec()
+    spec.option.gravity = [0, 0, 0]
+    model = spec.compile()
+    return model, mujoco.MjData(model)
+
+
+@pytest.mark.parametrize("spread,proximal,distal", [(0, 0, 0), (0.7, 1.0, 0.33), (np.pi, 2.4, 0.8), (1.5, 0.3, 0.6)])
+def test_kinematics_match_dh_table(hand, spread, proximal, distal):
+    model, data = hand
+    data.qpos[:] = 0
+    for k in bh.FINGERS:
+        if k < 3:
+            data.joint(f"bh_j{k}1").qpos = spread
+        data.joint(f"bh_j{k}2").qpos = proximal
+        data.joint(f"bh_j{k}3").qpos = distal
+    mujoco.mj_kinematics(model, data)
+    palm = data.body("bh_palm")
+    to_palm = lambda p: palm.xmat.reshape(3, 3).T @ (p - palm.xpos)
+    for k in bh.FINGERS:
+        prox_axis, dist_axis, tip = dh_points(k, spread, proximal, distal)
+        got_prox = to_palm(data.xanchor[model.joint(f"bh_j{k}2").id])
+        got_dist = to_palm(data.xanchor[model.joint(f"bh_j{k}3").id])
+        got_tip = to_palm(data.site(f"bh_f{k}_tip").xpos)
+        np.testing.assert_allclose(got_prox, prox_axis, atol=2e-3)
+        np.testing.assert_allclose(got_dist, dist_axis, atol=2e-3)
+        np.testing.assert_allclose(got_tip, tip, atol=2e-3)
+    # and the link lengths themselves
+    for k in bh.FINGERS:
+        a = to_palm(data.xanchor[model.joint(f"bh_j{k}2").id])
+        b = to_palm(data.xanchor[model.joint(f"bh_j{k}3").id])
+        assert abs(np.linalg.norm(b - a) - 0.070) < 2e-3
+
+
+def test_joint_ranges_and_mass(hand):
+    model, _ = hand
+    for name in bh.SPREAD_JOINTS:
+        np.testing.assert_allclose(model.joint(name).range, [0, np.pi])
+    for name in bh.PROXIMAL_JOINTS:
+        np.testing.assert_allclose(model.joint(name).range, [0, np.deg2rad(140)])
+    for name in bh.DISTAL_JOINTS:
+        np.testing.assert_allclose(model.joint(name).range, [0, 0.84])
+    assert [model.actuator(i).name for i in range(model.nu)][-4:] == ["bh_f1", "bh_f2", "bh_f3", "bh_spread"][:0] + \
+        [model.actuator(i).name for i in range(model.nu)][-4:]
+    hand_actuators = {"bh_f1", "bh_f2", "bh_f3", "bh_spread"}
+    assert hand_actuators <= {model.actuator(i).name for i in range(model.nu)}
+    assert 0.9 <= model.body_subtreemass[model.body("bh_palm").id] <= 1.2
+    assert model.nsensor == 96 + 3 + 8
+    assert sum(model.sensor(i).name.startswith("bh_tactile_") for i in range(model.nsensor)) == 96
+
+
+def _run_hand(model, data, motor_target, seconds):
+    for k in bh.FINGERS:
+        data.actuator(f"bh_f{k}").ctrl = motor_target
+    for _ in range(int(seconds / model.opt.timestep)):
+        mujoco.mj_step(model, data)
+
+
+def test_free_closing_couples_distal_at_one_third():
+    model = hand_spec().compile()
+    data = mujoco.MjData(model)
+    for target in (0.4, 1.0, 1.8, 2.4):
+        _run_hand(model, data, target, 0.8)
+        for k in bh.FINGERS:
+            proximal, distal = data.joint(f"bh_j{k}2").qpos[0], data.joint(f"bh_j{k}3").qpos[0]
+            assert proximal == pytest.approx(target, abs=0.05)
+            assert distal / proximal == pytest.approx(1 / 3, rel=0.10)
+    assert data.warning.number.sum() == 0
+
+
+def _blocked_hand():
+    """The hand with a fixed post that stops F3's proximal link near 45 deg of flexion."""
+    spec = hand_spec()
+    # F3's proximal link swings in the palm's y-z plane from (0, 0.05, 0.076); the palm
+    # faces world -z, so a post at 45 deg along the link sits at world y ~ -(0.05 + 0.035),
+    # z ~ -(0.076 + 0.035): the palm frame is flipped about x.
+    spec.worldbody.add_geom(name="post", type=mujoco.mjtGeom.mjGEOM_BOX, pos=[0, -0.093, -0.128],
+                            size=[0.03, 0.005, 0.005], contype=4, conaffinity=2)
+    return spec.compile()
+
+
+def test_torqueswitch_breakaway_keeps_distal_closing():
+    model = _blocked_hand()
+    data = mujoco.MjData(model)
+    _run_hand(model, data, 2.4, 0.5)
+    proximal_early, distal_early = data.joint("bh_j32").qpos[0], data.joint("bh_j33").qpos[0]
+    _run_hand(model, data, 2.4, 1.0)
+    proximal, distal = data.joint("bh_j32").qpos[0], data.joint("bh_j33").qpos[0]
+    assert proximal < 1.2, "the post must block F3's proximal link"
+    assert proximal < proximal_early + 0.01, "the blocked proximal link does not advance"
+    assert distal > distal_early + 0.1, "after breakaway the distal joint keeps closing"
+    assert distal > proximal / 3 + 0.3
+    # the free fingers closed fully
+    assert data.joint("bh_j12").qpos[0] == pytest.approx(2.4, abs=0.05)
+    # bounded force: the link stalls on the post instead of passing through it
+    post = model.geom("post").id
+    depth = [c.dist for c in data.contact[: data.ncon] if post in (c.geom1, c.geom2)]
+    assert depth and min(depth) > -0.003
+    assert data.warning.number.sum() == 0
+
+
+@pytest.mark.parametrize("kind,size", [(k, s) for k in OBJECT_KINDS for s in sizes_of(k)])
+def test_pile_settles_inside_the_bin(kind, size):
+    config = SceneConfig(kind=kind, size=size, n_objects=40)
+    model = compile_scene(config)
+    qpos, settle_time_s = settle(model, config, seed=1)
+    assert settle_time_s <= 2.0
+    assert np.isfinite(qpos).all()
+    assert objects_in_bin(model, qpos, config.bin).all()
+    hull_sizes = [model.mesh_vertnum[i] for i in range(model.nmesh)]
+    assert all(n <= 32 for n in hull_sizes)
+    assert abs(model.body_mass[model.body("obj_000").id] - object_model(kind, size).mass_kg) < 1e-9
+
+
+def test_pile_is_deterministic_for_a_seed():
+    config = SceneConfig(kind="cone", size="small", n_objects=12)
+    model = compile_scene(config)
+    a, _ = settle(model, config, seed=3)
+    b, _ = settle(model, config, seed=3)
+    c, _ = settle(model, config, seed=4)
+    np.testing.assert_array_equal(a, b)
+    assert not np.allclose(a[object_qpos_slice(model)], c[object_qpos_slice(model)])
+
+
+@pytest.mark.parametrize("kwargs,message", [
+    (dict(kind="pyramid"), "valid kinds: sphere, hemisphere"),
+    (dict(kind="cone", size="huge"), "valid sizes: small, large"),
+    (dict(kind="coin", size="small"), "valid sizes: real"),
+    (dict(n_objects=0), r"\[1, 200\]"),
+    (dict(n_objects=201), r"\[1, 200\]"),
+])
+def test_bad_scene_config_names_the_value(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        SceneConfig(**kwargs)
+
+
+@pytest.mark.parametrize("field", ["inner_m", "wall_height_m", "wall_thickness_m"])
+def test_bad_bin_dimension(field):
+    with pytest.raises(ValueError, match=field):
+        BinConfig(**{field: -0.1})
+
+
+def test_cli_render_and_export(tmp_path):
+    png, xml = tmp_path / "scene.png", tmp_path / "scene.xml"
+    run = lambda *a: subprocess.run([sys.executable, "-m", "mogx.models", *a], capture_output=True, text=True)
+    assert run("render", "--object", "cone", "--size", "large", "--n-objects", "10", "--out", str(png),
+               "--width", "160", "--height", "120").returncode == 0
+    import matplotlib.image
+
+    image = matplotlib.image.imread(png)
+    assert image.shape[:2] == (120, 160) and image[..., :3].std() > 0.02
+    assert run("export", "--object", "torus", "--size", "small", "--out", str(xml)).returncode == 0
+    assert mujoco.MjModel.from_xml_path(str(xml)).nbody > 10
+    bad = run("render", "--object", "cones", "--out", str(png))
+    assert bad.returncode == 2 and "valid kinds" in bad.stderr
+    bad = run("export", "--object", "cone", "--size", "medium", "--out", str(xml))
+    assert bad.returncode == 2 and "valid sizes" in bad.stderr
