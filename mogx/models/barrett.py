@@ -139,12 +139,14 @@ def add_barrett_hand(spec: mujoco.MjSpec) -> None:
     wrist = spec.worldbody.add_body(name="bh_wrist", pos=[0, 0, 0], gravcomp=1.0)
     _add_inertia_only(wrist, mass_kg=1.0, radius_m=0.05)  # the arm's last link, as the servos feel it
     for name, axis in zip(bh.WRIST_JOINTS[:3], np.eye(3)):
-        wrist.add_joint(name=name, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=axis, damping=150.0)
-    wrist.add_joint(name=bh.WRIST_JOINTS[3], type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, 1], damping=2.0)
-    for name, kp, limit in zip(bh.WRIST_JOINTS, (bh.WRIST_KP_N_PER_M,) * 3 + (bh.WRIST_YAW_KP,),
-                               (bh.WRIST_FORCE_LIMIT_N,) * 3 + (bh.WRIST_YAW_TORQUE_LIMIT_NM,)):
+        wrist.add_joint(name=name, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=axis)
+    wrist.add_joint(name=bh.WRIST_JOINTS[3], type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, 1])
+    # PD servos whose damping counts against the force limit, as in an arm's controller
+    for name, kp, kv, limit in zip(bh.WRIST_JOINTS, (bh.WRIST_KP_N_PER_M,) * 3 + (bh.WRIST_YAW_KP,),
+                                   (bh.WRIST_KV_N_S_PER_M,) * 3 + (bh.WRIST_YAW_KV,),
+                                   (bh.WRIST_FORCE_LIMIT_N,) * 3 + (bh.WRIST_YAW_TORQUE_LIMIT_NM,)):
         act = spec.add_actuator(name=name, target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
-        act.set_to_position(kp=kp)
+        act.set_to_position(kp=kp, kv=kv)
         act.forcerange, act.forcelimited = (-limit, limit), True
 
     palm = wrist.add_body(name=bh.PALM_BODY, quat=_quat_x(np.pi), gravcomp=1.0)

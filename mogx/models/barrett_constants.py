@@ -79,6 +79,8 @@ STRAIN_SENSORS = ("bh_f1_strain", "bh_f2_strain", "bh_f3_strain")
 # --- wrist carriage: stands in for the UR5e; position servos with bounded force,
 # as an arm under force limits stops against a pile.
 WRIST_KP_N_PER_M = 2000.0
+WRIST_KV_N_S_PER_M = 130.0  # about critical for the 2.2 kg carriage and hand
 WRIST_FORCE_LIMIT_N = 25.0
 WRIST_YAW_KP = 50.0
+WRIST_YAW_KV = 2.0
 WRIST_YAW_TORQUE_LIMIT_NM = 5.0

@@ -1,12 +1,7 @@
-"""Offscreen pictures of scenes (OSMesa on machines without a GPU)."""
+"""Offscreen pictures of scenes (OSMesa on machines without a GPU, see mogx/__init__)."""
 
-import os
-
-os.environ.setdefault("MUJOCO_GL", "osmesa")
-os.environ.setdefault("PYOPENGL_PLATFORM", os.environ["MUJOCO_GL"])
-
-import mujoco  # noqa: E402
-import numpy as np  # noqa: E402
+import mujoco
+import numpy as np
 
 
 def render_rgb(model: mujoco.MjModel, data: mujoco.MjData, width: int = 640, height: int = 480,

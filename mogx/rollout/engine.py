@@ -1,0 +1,126 @@
+"""GraspEngine: one scene, one grasp config, one seed; grasps by id on a backend.
+
+    engine = GraspEngine(SceneConfig("sphere", "large"), GraspConfig(), seed=0)
+    results = engine.run(np.arange(256))        # dict of per-grasp arrays
+    engine.replay(17)                           # grasp 17 again, on native
+
+Both backends return the same columns (see RESULT_FIELDS); the engine knows no
+files: collection writes them.
+"""
+
+import dataclasses
+import functools
+
+import jax
+import jax.numpy as jp
+import mujoco
+import numpy as np
+
+from mogx.models.objects import object_model
+from mogx.models.scene import SceneConfig, compile_scene, settled_piles
+from mogx.rollout import policy
+from mogx.rollout.config import GraspConfig
+from mogx.rollout.scene_state import SceneLayout, initial_state, pile_top_z
+
+BACKENDS = ("auto", "native", "mjx")
+PLAN_FIELDS = policy.GraspPlan._fields
+SCHEDULE_FIELDS = policy.Schedule._fields
+
+
+def resolve_backend(backend: str) -> str:
+    """`auto` is mjx where JAX sees a GPU or TPU, native otherwise."""
+    if backend not in BACKENDS:
+        raise ValueError(f"unknown backend {backend!r}; valid backends: {', '.join(BACKENDS)}")
+    if backend == "auto":
+        return "mjx" if jax.default_backend() in ("gpu", "cuda", "rocm", "tpu") else "native"
+    return backend
+
+
+def pile_seeds(seed: int, n_piles: int) -> list[int]:
+    return [seed * 10_000 + i for i in range(n_piles)]
+
+
+class GraspEngine:
+    def __init__(self, scene: SceneConfig, config: GraspConfig = GraspConfig(), seed: int = 0,
+                 backend: str = "auto", batch_size: int = 64, nthread: int = 0):
+        if not (isinstance(batch_size, int) and 1 <= batch_size <= 65536):
+            raise ValueError(f"batch_size must be an integer in [1, 65536], got {batch_size!r}")
+        self.scene = dataclasses.replace(scene, timestep_s=config.timestep_s)
+        self.config, self.seed, self.batch_size, self.nthread = config, int(seed), batch_size, nthread
+        self.backend = resolve_backend(backend)
+        self.model = compile_scene(self.scene)
+        self.layout = SceneLayout.of(self.model, self.scene, config.preshape_rad)
+        self.piles = settled_piles(self.model, self.scene, pile_seeds(self.seed, config.n_piles))
+        self.pile_top = pile_top_z(self.layout, self.piles, object_model(scene.kind, scene.size).radius_m)
+        self._plan_fn = jax.jit(jax.vmap(functools.partial(self._plan_one)))
+        self._controls_fn = jax.jit(jax.vmap(functools.partial(policy.tick_controls, config)))
+        self._mjx = None
+
+    # --- shared by the backends ------------------------------------------------------
+    def _plan_one(self, key, pile_top):
+        plan = policy.sample_plan(self.config, key)
+        schedule = policy.make_schedule(self.config, plan, pile_top[plan.pile], self.layout.tip_below_wrist_m,
+                                        self.layout.rim_z)
+        return plan, schedule
+
+    def plan(self, grasp_ids) -> tuple[np.ndarray, dict, dict]:
+        """(keys, plan columns, schedule columns) of the grasps, as numpy."""
+        keys = policy.grasp_keys(self.seed, np.asarray(grasp_ids))
+        plan, schedule = self._plan_fn(keys, jp.broadcast_to(jp.asarray(self.pile_top), (len(keys), len(self.pile_top))))
+        as_np = lambda nt: {f: np.asarray(v) for f, v in nt._asdict().items()}
+        return np.asarray(keys), as_np(plan), as_np(schedule)
+
+    def controls(self, keys, plan: dict, schedule: dict, tick, target):
+        wrist, spread, target = self._controls_fn(
+            keys, policy.GraspPlan(**plan), policy.Schedule(**schedule), jp.asarray(tick), jp.asarray(target))
+        return np.asarray(wrist), np.asarray(spread), np.asarray(target)
+
+    def initial_state(self, g: int, plan: dict, schedule: dict):
+        row = {f: float(plan[f][g]) for f in ("x_m", "y_m", "yaw_rad", "spread_rad")}
+        return initial_state(self.layout, self.model, self.piles[int(plan["pile"][g])], row,
+                             float(schedule["hover_z"][g]), self.config.preshape_rad)
+
+    def empty_outcome(self) -> dict:
+        n = self.layout.n_objects
+        return dict(held_mask=np.zeros(n, bool), held_count=0, success=False,
+                    joint_angles_lifted=np.full(8, np.nan), strain_gauge=np.full(3, np.nan),
+                    tactile=np.full(96, np.nan), contact_parts=np.zeros(n, np.uint16),
+                    held_contacts=np.zeros((n, n), bool), held_pose_palm=np.full((n, 7), np.nan))
+
+    # --- running ------------------------------------------------------------------------
+    def run(self, grasp_ids, on_done=None) -> dict:
+        """Runs the grasps and returns per-grasp columns (RESULT_FIELDS), in the order given."""
+        grasp_ids = np.asarray(grasp_ids, dtype=np.int64)
+        if grasp_ids.ndim != 1 or len(grasp_ids) == 0 or (grasp_ids < 0).any():
+            raise ValueError("grasp_ids must be a non-empty 1-D array of non-negative integers")
+        if self.backend == "native":
+            from mogx.rollout import native
+
+            records = native.run(self, grasp_ids, self.batch_size, self.nthread, on_done)
+        else:
+            from mogx.rollout import mjx_backend
+
+            if self._mjx is None:
+                self._mjx = mjx_backend.MjxRunner(self)
+            records = self._mjx.run(grasp_ids, self.batch_size, on_done)
+        return self._columns(grasp_ids, records)
+
+    def _columns(self, grasp_ids, records) -> dict:
+        keys, plan, schedule = self.plan(grasp_ids)
+        out = {"grasp_id": grasp_ids, "key": keys.astype(np.uint32)}
+        out.update({f: plan[f] for f in PLAN_FIELDS})
+        out.update({f: schedule[f] for f in SCHEDULE_FIELDS})
+        for field in records[0]:
+            out[field] = np.stack([np.asarray(r[field]) for r in records])
+        return out
+
+    def replay(self, grasp_id: int) -> dict:
+        """Re-simulates one grasp on native (one thread) and returns its row."""
+        if self.backend == "native" and self.nthread == 1:
+            engine = self
+        else:
+            engine = GraspEngine.__new__(GraspEngine)
+            engine.__dict__.update(self.__dict__)
+            engine.backend, engine.nthread = "native", 1
+        row = engine.run([grasp_id])
+        return {k: v[0] for k, v in row.items()}

@@ -1,0 +1,106 @@
+"""What a finished grasp holds, and how: from one MjData after the hold (numpy).
+
+An object is held when, after the hold, its centre is above the bin's rim by
+`held_margin_m`, within `held_radius_m` of the palm, and it moves with the hand
+(relative speed under HELD_SPEED_M_S), so a falling object is not counted.
+
+Contact parts are bits of `contact_parts` (one uint16 per object):
+  bit 0            palm
+  bit 1 + 4(k-1)   finger k, palmar face of the proximal link
+  bit 2 + 4(k-1)   finger k, palmar face of the distal link
+  bit 3 + 4(k-1)   finger k, fingertip (last TIP_LENGTH_M of the distal link)
+  bit 4 + 4(k-1)   finger k, side of a link (the scissors surface)
+  bit 13           any other hand surface (knuckles, backs of the links)
+"""
+
+import mujoco
+import numpy as np
+
+from mogx.models import barrett_constants as bh
+from mogx.rollout.config import GraspConfig
+from mogx.rollout.scene_state import SceneLayout
+
+HELD_SPEED_M_S = 0.2
+TIP_LENGTH_M = 0.015
+PALM, OTHER = 0, 13
+PART_NAMES = ["palm"] + [f"f{k}_{p}" for k in bh.FINGERS for p in ("proximal", "distal", "tip", "side")] + ["other"]
+
+
+def finger_bit(k: int, part: str) -> int:
+    return 1 + 4 * (k - 1) + ("proximal", "distal", "tip", "side").index(part)
+
+
+def hand_geom_parts(model: mujoco.MjModel) -> dict[int, tuple[str, int]]:
+    """Hand geom id -> ('palm' | 'proximal' | 'distal' | 'other', finger)."""
+    parts = {model.geom("bh_palm_geom").id: ("palm", 0)}
+    for k in bh.FINGERS:
+        parts[model.geom(f"bh_f{k}_proximal_geom").id] = ("proximal", k)
+        parts[model.geom(f"bh_f{k}_distal_geom").id] = ("distal", k)
+        parts[model.geom(f"bh_f{k}_knuckle_geom").id] = ("other", k)
+    return parts
+
+
+def _contact_bit(model, data, contact, geom: int, kind: str, k: int) -> int:
+    if kind == "palm":
+        return PALM
+    if kind == "other":
+        return OTHER
+    # the contact point and normal in the link's frame: x along, y palmar, z across
+    body = model.geom_bodyid[geom]
+    rot = data.xmat[body].reshape(3, 3)
+    local = rot.T @ (contact.pos - data.xpos[body])
+    normal = np.abs(rot.T @ contact.frame[:3])
+    if normal[2] > max(normal[0], normal[1]):
+        return finger_bit(k, "side")
+    if local[1] < (bh.D3_M - bh.DISTAL_HALF_THICK_M if kind == "distal" else 0.0):
+        return OTHER  # the back of the link
+    if kind == "distal" and local[0] > bh.A3_M - TIP_LENGTH_M:
+        return finger_bit(k, "tip")
+    return finger_bit(k, kind)
+
+
+def evaluate(model: mujoco.MjModel, data: mujoco.MjData, layout: SceneLayout, config: GraspConfig) -> dict:
+    """Outcome fields of one grasp from its final state (mj_forward must have run)."""
+    n = layout.n_objects
+    pos = data.xpos[layout.object_bodies]
+    obj_vel = data.qvel[layout.object_dof].reshape(n, 6)[:, :3]
+    hand_vel = data.qvel[layout.wrist_dof[:3]]
+    palm_pos, palm_rot = data.xpos[layout.palm_body], data.xmat[layout.palm_body].reshape(3, 3)
+    held = ((pos[:, 2] > layout.rim_z + config.held_margin_m)
+            & (np.linalg.norm(pos - palm_pos, axis=1) < config.held_radius_m)
+            & (np.linalg.norm(obj_vel - hand_vel, axis=1) < HELD_SPEED_M_S))
+
+    body_to_obj = {int(b): i for i, b in enumerate(layout.object_bodies)}
+    hand_parts = hand_geom_parts(model)
+    contact_parts = np.zeros(n, np.uint16)
+    touching = np.zeros((n, n), bool)
+    for c in data.contact[: data.ncon]:
+        o1, o2 = (body_to_obj.get(int(model.geom_bodyid[g])) for g in (c.geom1, c.geom2))
+        if o1 is not None and o2 is not None:
+            touching[o1, o2] = touching[o2, o1] = True
+            continue
+        for obj, geom in ((o1, c.geom2), (o2, c.geom1)):
+            if obj is not None and int(geom) in hand_parts:
+                kind, k = hand_parts[int(geom)]
+                contact_parts[obj] |= np.uint16(1 << _contact_bit(model, data, c, int(geom), kind, k))
+    held_touching = touching & held[:, None] & held[None, :]
+    # a held object's pose in the palm frame (bh_palm: origin at the wrist plane, z towards the fingers)
+    palm_quat = np.zeros(4)
+    mujoco.mju_mat2Quat(palm_quat, palm_rot.ravel())
+    inv = np.zeros(4)
+    mujoco.mju_negQuat(inv, palm_quat)
+    poses = np.full((n, 7), np.nan)
+    quats = data.xquat[layout.object_bodies]
+    for i in np.flatnonzero(held):
+        poses[i, :3] = palm_rot.T @ (pos[i] - palm_pos)
+        mujoco.mju_mulQuat(poses[i, 3:], inv, quats[i])
+    strain = data.sensordata[layout.strain_adr][:, 2]  # about the distal joint axis (site z)
+    held_count = int(held.sum())
+    return dict(
+        held_mask=held, held_count=held_count, success=held_count >= 2,
+        joint_angles_lifted=data.qpos[layout.hand_qpos].copy(),
+        strain_gauge=strain.copy(), tactile=data.sensordata[layout.tactile_adr].copy(),
+        contact_parts=np.where(held, contact_parts, 0).astype(np.uint16),
+        held_contacts=held_touching,
+        held_pose_palm=poses,
+    )

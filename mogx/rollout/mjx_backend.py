@@ -1,0 +1,99 @@
+"""The `mjx` backend: MuJoCo MJX, jax.vmap over scenes and lax.scan over ticks.
+
+One compiled function per scene configuration runs a whole batch of grasps for a
+fixed number of ticks (the longest any grasp of the scene can take); a grasp
+that has ended is frozen, so it holds for exactly as long as on `native`. The
+final states come back to the host and are evaluated by the same numpy code as
+on `native`, after an mj_forward in MuJoCo C. Batches are sharded over all JAX
+devices where there are several.
+"""
+
+import jax
+import jax.numpy as jp
+import mujoco
+import numpy as np
+from jax.sharding import Mesh, NamedSharding, PartitionSpec
+from mujoco import mjx
+
+from mogx.rollout import policy
+from mogx.rollout.evaluate import evaluate
+
+
+def _diverged(d) -> jax.Array:
+    bad = lambda a: ~jp.isfinite(a).all() | (jp.abs(jp.nan_to_num(a)) > 1e10).any()
+    return bad(d.qpos) | bad(d.qvel) | bad(d.qacc)
+
+
+class MjxRunner:
+    def __init__(self, engine):
+        self.engine = engine
+        layout, config = engine.layout, engine.config
+        self.mx = mjx.put_model(engine.model)
+        self.n_ticks = policy.max_ticks(config, layout.tip_below_wrist_m, layout.rim_z, float(engine.pile_top.max()))
+        self.d0 = mjx.make_data(engine.model)
+        devices = jax.devices()
+        self.sharding = NamedSharding(Mesh(np.array(devices), ("batch",)), PartitionSpec("batch")) \
+            if len(devices) > 1 else None
+        self._rollout = jax.jit(jax.vmap(self._rollout_one, in_axes=(None, 0, 0, 0, 0)))
+
+    def _rollout_one(self, mx, d, key, plan, schedule):
+        layout, config = self.engine.layout, self.engine.config
+        hand_qpos = jp.asarray(layout.hand_qpos)
+
+        def substep(d, _):
+            return mjx.step(mx, d), None
+
+        def tick(carry, t):
+            d, target, before, bad = carry
+            wrist, spread, target = policy.tick_controls(config, key, plan, schedule, t, target)
+            ctrl = d.ctrl.at[layout.wrist_ctrl].set(wrist).at[layout.finger_ctrl].set(target)
+            ctrl = ctrl.at[layout.spread_ctrl].set(spread)
+            stepped, _ = jax.lax.scan(substep, d.replace(ctrl=ctrl), None, length=config.substeps)
+            active = (t < schedule.t_end) & ~bad
+            bad = bad | (active & _diverged(stepped))
+            d = jax.tree_util.tree_map(lambda new, old: jp.where(active, new, old), stepped, d)
+            before = jp.where(active & (t == schedule.t_close_end - 1), d.qpos[hand_qpos], before)
+            return (d, target, before, bad), None
+
+        init = (d, jp.full(3, config.preshape_rad, d.qpos.dtype), jp.zeros(len(layout.hand_qpos), d.qpos.dtype),
+                jp.asarray(False))
+        (d, target, before, bad), _ = jax.lax.scan(tick, init, jp.arange(self.n_ticks))
+        return d, target, before, bad
+
+    def run(self, grasp_ids, batch_size: int, on_done=None) -> list[dict]:
+        engine = self.engine
+        model, layout, config = engine.model, engine.layout, engine.config
+        keys, plan, schedule = engine.plan(grasp_ids)
+        n_dev = len(jax.devices())
+        width = -(-min(batch_size, len(grasp_ids)) // n_dev) * n_dev  # a multiple of the device count
+        records = []
+        data = mujoco.MjData(model)
+        for start in range(0, len(grasp_ids), width):
+            real = np.arange(start, min(start + width, len(grasp_ids)))
+            idx = np.concatenate([real, np.full(width - len(real), real[-1])])  # pad: one compiled shape
+            states = [engine.initial_state(int(g), plan, schedule) for g in idx]
+            qpos0 = jp.asarray(np.stack([s[0] for s in states]), self.d0.qpos.dtype)
+            ctrl0 = jp.asarray(np.stack([s[1] for s in states]), self.d0.ctrl.dtype)
+            d = jax.vmap(lambda q, c: self.d0.replace(qpos=q, ctrl=c))(qpos0, ctrl0)
+            args = (d, jp.asarray(keys[idx]), policy.GraspPlan(**{f: v[idx] for f, v in plan.items()}),
+                    policy.Schedule(**{f: v[idx] for f, v in schedule.items()}))
+            if self.sharding is not None:
+                args = jax.device_put(args, self.sharding)
+            final, target, before, bad = self._rollout(self.mx, *args)
+            target = np.asarray(target, np.float64)
+            qpos, qvel, ctrl = (np.asarray(a, np.float64) for a in (final.qpos, final.qvel, final.ctrl))
+            before, bad = np.asarray(before, np.float64), np.asarray(bad)
+            for i in range(len(real)):
+                g = real[i]
+                t_end = int(schedule["t_end"][g])
+                record = dict(diverged=bool(bad[i]), joint_angles=before[i], n_ticks=t_end, finger_target_final=target[i])
+                if bad[i]:
+                    record.update(engine.empty_outcome())
+                else:
+                    data.qpos[:], data.qvel[:], data.ctrl[:] = qpos[i], qvel[i], ctrl[i]
+                    mujoco.mj_forward(model, data)
+                    record.update(evaluate(model, data, layout, config))
+                records.append(record)
+                if on_done is not None:
+                    on_done(record)
+        return records

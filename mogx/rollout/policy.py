@@ -1,0 +1,126 @@
+"""The paper's stochastic grasp as pure JAX functions, shared by both backends.
+
+Keys: a grasp's key is `fold_in(base_key, grasp_id)`; it splits into an approach
+key (pose, depth, pile, stop tick) and a walk key, and the walk key is folded
+with the tick number. So a grasp's controls depend only on (config, seed,
+grasp_id), never on its batch, its slot in it, the backend or the machine.
+
+Phases of one grasp, in control ticks from its start:
+  [0, t_descend)            wrist target goes down at descend_speed to the goal
+  [t_descend, t_close_end)  wrist holds; each finger target takes a random-walk step
+  [t_close_end, t_lift_end) wrist target rises at lift_speed to the lift height
+  [t_lift_end, t_end)       hold still; then the grasp is evaluated
+"""
+
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jp
+import numpy as np
+
+from mogx.models import barrett_constants as bh
+from mogx.rollout.config import GraspConfig
+
+DESCEND_SETTLE_TICKS = 3  # ticks at the goal before closing, for the wrist servo to arrive
+
+
+class GraspPlan(NamedTuple):
+    """What a grasp's key decides before it starts (one row per grasp)."""
+    x_m: jax.Array
+    y_m: jax.Array
+    yaw_rad: jax.Array
+    spread_rad: jax.Array
+    depth_m: jax.Array
+    pile: jax.Array  # index of the settled pile it starts from
+    stop_tick: jax.Array  # closing ticks before the random stop
+
+
+class Schedule(NamedTuple):
+    """Heights (wrist z, m) and phase ends (ticks) of one grasp."""
+    hover_z: jax.Array
+    goal_z: jax.Array
+    lift_z: jax.Array
+    t_descend: jax.Array
+    t_close_end: jax.Array
+    t_lift_end: jax.Array
+    t_end: jax.Array
+
+
+def grasp_keys(seed: int, grasp_ids) -> jax.Array:
+    """One key per grasp id: fold_in(PRNGKey(seed), grasp_id)."""
+    base_key = jax.random.PRNGKey(seed)
+    return jax.vmap(lambda i: jax.random.fold_in(base_key, i))(jp.asarray(grasp_ids, dtype=jp.uint32))
+
+
+def _uniform(key, interval):
+    lo, hi = interval
+    return jax.random.uniform(key, (), minval=lo, maxval=hi) if hi > lo else jp.asarray(float(lo))
+
+
+def sample_plan(config: GraspConfig, key: jax.Array) -> GraspPlan:
+    """The approach of one grasp, drawn from its key."""
+    approach_key, _ = jax.random.split(key)
+    kx, ky, kyaw, kspread, kdepth, kpile, kstop = jax.random.split(approach_key, 7)
+    lo, hi = config.stop_ticks
+    if config.stop == "uniform":
+        stop = jax.random.randint(kstop, (), lo, hi + 1)
+    else:  # geometric: a memoryless stop with mean (hi - lo) ticks after lo, capped at hi
+        u = jax.random.uniform(kstop, (), minval=1e-12, maxval=1.0)
+        rate = 1.0 / max(hi - lo, 1)
+        stop = jp.minimum(lo + jp.floor(jp.log(u) / jp.log1p(-rate)).astype(jp.int32), hi)
+    return GraspPlan(
+        x_m=_uniform(kx, config.x_range_m), y_m=_uniform(ky, config.y_range_m),
+        yaw_rad=_uniform(kyaw, config.yaw_range_rad), spread_rad=_uniform(kspread, config.spread_range_rad),
+        depth_m=_uniform(kdepth, config.depth_range_m),
+        pile=jax.random.randint(kpile, (), 0, config.n_piles), stop_tick=stop.astype(jp.int32))
+
+
+def walk_key(key: jax.Array) -> jax.Array:
+    return jax.random.split(key)[1]
+
+
+def walk_step(config: GraspConfig, key: jax.Array, tick, target_rad: jax.Array) -> jax.Array:
+    """One tick of the biased random walk: each finger's flexion target moves
+    +step with probability p, -step with q, else stays; clipped to the joint range."""
+    u = jax.random.uniform(jax.random.fold_in(walk_key(key), tick), (3,))
+    direction = jp.where(u < config.p_flex, 1.0, jp.where(u < config.p_flex + config.q_extend, -1.0, 0.0))
+    lo, hi = bh.PROXIMAL_RANGE_RAD
+    return jp.clip(target_rad + direction * np.deg2rad(config.step_deg), lo, hi)
+
+
+def make_schedule(config: GraspConfig, plan: GraspPlan, pile_top_z, tip_below_wrist_m: float,
+                  rim_z: float) -> Schedule:
+    """Heights and phase ends of one grasp, given its pile's top (m)."""
+    tick = config.control_tick_s
+    hover_z = pile_top_z + tip_below_wrist_m + 0.01
+    tip_goal = jp.maximum(pile_top_z - plan.depth_m, 0.003)
+    goal_z = jp.minimum(tip_goal + tip_below_wrist_m, hover_z)
+    lift_z = rim_z + config.lift_height_m + bh.DW_M
+    t_descend = jp.ceil((hover_z - goal_z) / (config.descend_speed_m_s * tick)).astype(jp.int32) + DESCEND_SETTLE_TICKS
+    t_close_end = t_descend + plan.stop_tick
+    t_lift_end = t_close_end + jp.ceil((lift_z - goal_z) / (config.lift_speed_m_s * tick)).astype(jp.int32)
+    t_end = t_lift_end + int(round(config.hold_s / tick))
+    return Schedule(hover_z, goal_z, lift_z, t_descend, t_close_end, t_lift_end, t_end)
+
+
+def max_ticks(config: GraspConfig, tip_below_wrist_m: float, rim_z: float, pile_top_max_z: float) -> int:
+    """An upper bound of t_end over all grasps of a scene (for a fixed-length scan)."""
+    tick = config.control_tick_s
+    descend = (tip_below_wrist_m + 0.01 + max(config.depth_range_m[1], 0) + pile_top_max_z) / (config.descend_speed_m_s * tick)
+    lift = (rim_z + config.lift_height_m + bh.DW_M) / (config.lift_speed_m_s * tick)
+    return int(np.ceil(descend) + DESCEND_SETTLE_TICKS + config.stop_ticks[1] + np.ceil(lift)
+               + round(config.hold_s / tick) + 2)
+
+
+def tick_controls(config: GraspConfig, key, plan: GraspPlan, schedule: Schedule, tick, finger_target):
+    """Controls of one grasp at `tick`: (wrist target x, y, z, yaw; spread; new finger targets)."""
+    tick_s = config.control_tick_s
+    descend_z = jp.maximum(schedule.goal_z, schedule.hover_z - config.descend_speed_m_s * tick_s * (tick + 1))
+    lift_z = jp.minimum(schedule.lift_z,
+                        schedule.goal_z + config.lift_speed_m_s * tick_s * (tick - schedule.t_close_end + 1))
+    z = jp.where(tick < schedule.t_descend, descend_z, jp.where(tick < schedule.t_close_end, schedule.goal_z, lift_z))
+    closing = (tick >= schedule.t_descend) & (tick < schedule.t_close_end)
+    stepped = walk_step(config, key, tick - schedule.t_descend, finger_target)
+    finger_target = jp.where(closing, stepped, finger_target)
+    wrist = jp.stack([plan.x_m, plan.y_m, z, plan.yaw_rad])
+    return wrist, plan.spread_rad, finger_target

@@ -1,0 +1,193 @@
+"""The grasp engine: random-walk statistics, determinism, evaluation, divergence, replay."""
+
+import dataclasses
+
+import jax
+import jax.numpy as jp
+import mujoco
+import numpy as np
+import pytest
+
+from mogx.models import barrett_constants as bh
+from mogx.models.scene import SceneConfig
+from mogx.rollout import policy
+from mogx.rollout.config import GraspConfig
+from mogx.rollout.engine import GraspEngine, resolve_backend
+from mogx.rollout.evaluate import PALM, evaluate
+from mogx.rollout.scene_state import set_hand_pose
+
+# A small, short scene: few objects, short closing and hold, so the suite stays fast.
+SMALL_SCENE = SceneConfig(kind="sphere", size="large", n_objects=12)
+SHORT = GraspConfig(stop_ticks=(5, 12), hold_s=0.12, n_piles=2, lift_height_m=0.06)
+
+
+@pytest.fixture(scope="module")
+def engine():
+    return GraspEngine(SMALL_SCENE, SHORT, seed=7, backend="native", batch_size=4)
+
+
+def test_random_walk_step_frequencies():
+    config = GraspConfig()
+    keys = policy.grasp_keys(0, np.arange(200))
+    start = jp.full(3, 1.2)  # mid-range: no clipping
+    steps = jax.vmap(lambda k: jax.vmap(lambda t: policy.walk_step(config, k, t, start) - start)(jp.arange(50)))(keys)
+    steps = np.round(np.asarray(steps) / np.deg2rad(3.0)).ravel()
+    n = steps.size  # 30,000 draws
+    for value, p in ((1, 0.7), (-1, 0.1), (0, 0.2)):
+        tolerance = 5 * np.sqrt(p * (1 - p) / n)  # five standard errors of a binomial frequency
+        assert abs((steps == value).mean() - p) < tolerance
+
+
+def test_walk_stays_in_joint_range():
+    config = GraspConfig(p_flex=1.0, q_extend=0.0)
+    key = policy.grasp_keys(0, [0])[0]
+    target = jp.full(3, 2.40)
+    for t in range(5):
+        target = policy.walk_step(config, key, t, target)
+    np.testing.assert_allclose(target, bh.PROXIMAL_RANGE_RAD[1])
+
+
+def test_stop_distributions_respect_their_bounds():
+    for stop in ("uniform", "geometric"):
+        config = GraspConfig(stop=stop, stop_ticks=(10, 40))
+        keys = policy.grasp_keys(3, np.arange(2000))
+        ticks = np.asarray(jax.vmap(lambda k: policy.sample_plan(config, k).stop_tick)(keys))
+        assert ticks.min() >= 10 and ticks.max() <= 40
+        if stop == "uniform":
+            assert abs(ticks.mean() - 25) < 1.0
+
+
+def test_plan_depends_only_on_seed_and_grasp_id(engine):
+    _, plan_a, sched_a = engine.plan([5, 6, 7])
+    _, plan_b, sched_b = engine.plan([9, 7, 1, 2, 3])
+    for f in plan_a:
+        assert plan_a[f][2] == plan_b[f][1]
+    for f in sched_a:
+        assert sched_a[f][2] == sched_b[f][1]
+    other_seed = GraspEngine.__new__(GraspEngine)
+    other_seed.__dict__.update(engine.__dict__, seed=8)
+    assert other_seed.plan([7])[1]["x_m"][0] != plan_a["x_m"][2]
+
+
+def _assert_rows_equal(a: dict, i: int, b: dict, j: int):
+    for field in a:
+        np.testing.assert_array_equal(np.asarray(a[field][i]), np.asarray(b[field][j]), err_msg=field)
+
+
+def test_native_outcomes_do_not_depend_on_batch(engine):
+    ids = np.arange(6)
+    by_four = engine.run(ids)
+    other = GraspEngine(SMALL_SCENE, SHORT, seed=7, backend="native", batch_size=6)
+    reordered = other.run(ids[::-1])
+    for i in ids:
+        _assert_rows_equal(by_four, i, reordered, len(ids) - 1 - i)
+    assert not by_four["diverged"].any()
+
+
+def test_replay_reproduces_the_held_set(engine):
+    rows = engine.run([3, 11])
+    again = engine.replay(11)
+    np.testing.assert_array_equal(again["held_mask"], rows["held_mask"][1])
+    np.testing.assert_array_equal(again["joint_angles"], rows["joint_angles"][1])
+
+
+def test_forced_divergence_is_flagged_and_the_batch_goes_on(engine, monkeypatch):
+    original = engine.initial_state
+
+    def poisoned(g, plan, schedule):
+        qpos, ctrl = original(g, plan, schedule)
+        if g == 1:  # the second grasp of the call starts exploding
+            qpos[engine.layout.object_qpos.start + 2] = 1e12
+        return qpos, ctrl
+
+    monkeypatch.setattr(engine, "initial_state", poisoned)
+    rows = engine.run([20, 21, 22])
+    assert rows["diverged"].tolist() == [False, True, False]
+    assert not rows["success"][1] and rows["held_count"][1] == 0
+    monkeypatch.undo()
+    clean = engine.run([20, 22])
+    _assert_rows_equal({k: v[[0, 2]] for k, v in rows.items() if k != "grasp_id"}, 0,
+                       {k: v for k, v in clean.items() if k != "grasp_id"}, 0)
+
+
+# --- held-object evaluation on hand-built states -------------------------------------------
+def _hand_built(engine, object_positions, object_velocity=None, hand_z=0.45):
+    model, layout = engine.model, engine.layout
+    data = mujoco.MjData(model)
+    data.qpos[:] = engine.piles[0]
+    set_hand_pose(layout, data.qpos, 0.0, 0.0, hand_z, 0.0, 0.0, 1.2)
+    obj = data.qpos[layout.object_qpos].reshape(-1, 7)
+    for i, p in object_positions.items():
+        obj[i, :3] = p
+        obj[i, 3:] = (1, 0, 0, 0)
+    data.qpos[layout.object_qpos] = obj.ravel()
+    data.qvel[:] = 0.0
+    for i, v in (object_velocity or {}).items():
+        data.qvel[layout.object_dof.start + 6 * i: layout.object_dof.start + 6 * i + 3] = v
+    mujoco.mj_forward(model, data)
+    return evaluate(model, data, layout, engine.config)
+
+
+def test_objects_left_in_the_bin_are_not_held(engine):
+    result = _hand_built(engine, {})
+    assert result["held_count"] == 0 and not result["success"]
+
+
+def test_objects_against_the_palm_are_held_with_palm_contact(engine):
+    palm_face_z = 0.45 - (bh.DW_M - 0.004)
+    radius = 0.016
+    result = _hand_built(engine, {0: (0.0, 0.0, palm_face_z - radius + 0.001), 1: (0.035, 0.0, palm_face_z - radius - 0.02)})
+    assert result["held_mask"][:2].tolist() == [True, True] and result["held_count"] == 2 and result["success"]
+    assert result["contact_parts"][0] & (1 << PALM)
+    assert result["contact_parts"][1] == 0  # it floats below the palm, touching nothing
+    np.testing.assert_allclose(result["held_pose_palm"][0, :3], [0, 0, bh.DW_M - 0.004 + radius - 0.001], atol=1e-6)
+
+
+def test_falling_or_far_objects_are_not_held(engine):
+    result = _hand_built(engine, {0: (0.0, 0.0, 0.30), 1: (0.4, 0.4, 0.30)}, object_velocity={0: (0, 0, -1.5)})
+    assert result["held_count"] == 0
+
+
+# --- the MJX backend -------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def tiny_pair():
+    scene = SceneConfig(kind="sphere", size="large", n_objects=3)
+    config = dataclasses.replace(SHORT, stop_ticks=(3, 6), hold_s=0.04)
+    native = GraspEngine(scene, config, seed=1, backend="native", batch_size=4)
+    mjx_engine = GraspEngine(scene, config, seed=1, backend="mjx", batch_size=4)
+    return native, mjx_engine
+
+
+def test_mjx_gives_identical_controls_and_close_outcomes(tiny_pair):
+    native, mjx_engine = tiny_pair
+    ids = np.arange(4)
+    a, b = native.run(ids), mjx_engine.run(ids)
+    for field in ("x_m", "y_m", "yaw_rad", "spread_rad", "depth_m", "pile", "stop_tick", "t_end",
+                  "finger_target_final", "n_ticks"):
+        np.testing.assert_array_equal(a[field], b[field], err_msg=field)
+    assert not b["diverged"].any()
+    # same grasps, two physics engines: the hand ends where it ended in MuJoCo C
+    np.testing.assert_allclose(a["joint_angles_lifted"], b["joint_angles_lifted"], atol=0.05)
+    np.testing.assert_allclose(a["joint_angles"], b["joint_angles"], atol=0.05)
+
+
+def test_backend_names():
+    assert resolve_backend("auto") == ("mjx" if jax.default_backend() != "cpu" else "native")
+    with pytest.raises(ValueError, match="valid backends: auto, native, mjx"):
+        resolve_backend("cuda")
+
+
+@pytest.mark.parametrize("kwargs,field", [
+    (dict(p_flex=1.2), "p_flex"), (dict(q_extend=0.5), "q_extend"), (dict(timestep_s=0), "timestep_s"),
+    (dict(control_tick_s=0.041), "control_tick_s"), (dict(stop="poisson"), "stop"),
+    (dict(stop_ticks=(20, 10)), "stop_ticks"), (dict(spread_range_rad=(0, 4)), "spread_range_rad"),
+    (dict(hold_s=-1), "hold_s"), (dict(n_piles=0), "n_piles"), (dict(step_deg=0), "step_deg"),
+])
+def test_bad_grasp_config_names_the_field(kwargs, field):
+    with pytest.raises(ValueError, match=f"GraspConfig.{field}"):
+        GraspConfig(**kwargs)
+
+
+def test_config_json_round_trip():
+    config = GraspConfig(stop="geometric", x_range_m=(0.01, 0.01))
+    assert GraspConfig.from_json(config.to_json()) == config
