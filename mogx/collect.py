@@ -140,7 +140,7 @@ def _prepare_dir(out: Path, config: RunConfig, overwrite: bool) -> None:
         old = json.loads(run_file.read_text())
         if old.get("digest") != config.digest():
             if not overwrite:
-                new = config.as_json()
+                new = json.loads(json.dumps(config.as_json()))
                 diff = [k for k in sorted(set(old["config"]) | set(new)) if old["config"].get(k) != new.get(k)]
                 raise UsageError(f"{out} holds a data set of another config (differs in: {', '.join(diff)}); "
                                  f"use --overwrite to replace it or another --out")
@@ -295,6 +295,7 @@ def collect(run: RunConfig, out: Path, backend: str, batch: int, quiet: bool) ->
     backend = resolve_backend(backend)
     attrs, models = _attrs(run, backend), {}
     goal = run.attempts if run.attempts is not None else run.successes
+    _write_index(out, parts, attrs, models)  # from the first moment on, DIR opens as a data set
     for i, (kind, size) in enumerate(streams):
         engine = GraspEngine(SceneConfig(kind, size, run.n_objects), run.grasp, seed=run.seed, backend=backend,
                              batch_size=batch)

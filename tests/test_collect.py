@@ -1,0 +1,151 @@
+"""python -m mogx.collect end to end: data set, SIGKILL and resume, batch invariance, bad input."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+import mogx.dataset
+
+# a tiny, quick config: 10 spheres, short closing
+TINY = ["--objects", "sphere", "--sizes", "large", "--n-objects", "10", "--seed", "3", "--quiet"]
+
+
+def _collect(*args, check=True):
+    result = subprocess.run([sys.executable, "-m", "mogx.collect", *TINY, *args], capture_output=True, text=True,
+                            env={**os.environ, "JAX_PLATFORMS": "cpu"})
+    if check:
+        assert result.returncode == 0, result.stderr
+    return result
+
+
+def _rows(path) -> dict:
+    with mogx.dataset.open(path) as ds:
+        return {f: ds[f] for f in ds.fields}
+
+
+def _assert_same_rows(a: dict, b: dict):
+    assert sorted(a) == sorted(b)
+    for field in a:
+        np.testing.assert_array_equal(a[field], b[field], err_msg=field)
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    out = tmp_path_factory.mktemp("ref")
+    _collect("--attempts", "12", "--batch", "4", "--out", str(out))
+    return out
+
+
+def test_end_to_end_data_set_is_consistent(reference):
+    with mogx.dataset.open(reference) as ds:
+        assert len(ds) == 12
+        ids = ds["grasp_id"]
+        assert len(np.unique(ids)) == len(ids)
+        success, held = ds["success"], ds["held_count"]
+        assert (held[success] >= 2).all() and (held[~success] < 2).all()
+        assert (ds["held_mask"].sum(axis=1) == held).all()
+        assert ds["joint_angles"].shape == (12, 8) and ds["tactile"].shape == (12, 96)
+        assert set(ds["object"]) == {"sphere"} and set(ds["size"]) == {"large"}
+        assert len(ds.select(object="sphere", size="large")) == 12 and len(ds.select(object="cone")) == 0
+        assert ds.row(0)["object"] == "sphere"
+        assert ds.attrs["schema_version"] == 1 and ds.config["n_objects"] == 10
+        assert "<mujoco" in ds.model_xml("sphere", "large")
+        for name in ("mujoco_version", "jax_version", "mogx_version", "backend", "device", "created"):
+            assert name in ds.attrs
+
+
+def test_other_batch_gives_identical_rows(reference, tmp_path):
+    _collect("--attempts", "12", "--batch", "5", "--out", str(tmp_path))
+    _assert_same_rows(_rows(reference), _rows(tmp_path))
+
+
+def test_sigkill_then_resume_gives_identical_rows(reference, tmp_path):
+    cmd = [sys.executable, "-m", "mogx.collect", *TINY, "--attempts", "12", "--batch", "4", "--out", str(tmp_path)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 300
+    while time.time() < deadline and not list(tmp_path.glob("parts/*.h5")):
+        time.sleep(0.05)  # kill it once the first batch is flushed, in the middle of the second
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    with mogx.dataset.open(tmp_path) as ds:  # what was flushed opens
+        assert len(ds) < 12
+    _collect("--attempts", "12", "--batch", "4", "--out", str(tmp_path))
+    _assert_same_rows(_rows(reference), _rows(tmp_path))
+
+
+def test_successes_goal_stops_at_the_nth_success(tmp_path, monkeypatch):
+    """With a stand-in engine whose successes are known, the run stops at the 3rd, for any batch."""
+    import mogx.collect as collect
+
+    class FakeEngine:
+        def __init__(self, *args, **kwargs):
+            pass
+
+        def run(self, ids):
+            ids = np.asarray(ids)
+            success = ids % 5 == 2  # ids ...2, ...7, ...12 succeed
+            return {"grasp_id": ids, "success": success, "held_count": np.where(success, 2, 0)}
+
+    monkeypatch.setattr(collect, "GraspEngine", FakeEngine)
+    monkeypatch.setattr(collect, "_model_xml", lambda *a: "<mujoco/>")
+    for batch in (4, 7):
+        run = collect.RunConfig(objects=("sphere",), sizes=("large",), attempts=None, successes=3, n_objects=10,
+                                seed=0, grasp=collect.GraspConfig())
+        out = tmp_path / f"b{batch}"
+        collect._prepare_dir(out, run, overwrite=False)
+        collect.collect(run, out, "native", batch, quiet=True)
+        with mogx.dataset.open(out) as ds:
+            assert ds["success"].sum() == 3 and ds["success"][-1] and len(ds) == 13
+
+
+@pytest.mark.parametrize("args,message", [
+    (["--preset", "huge"], "valid presets: demo, paper, everyday"),
+    (["--objects", "pyramid"], "valid kinds: sphere"),
+    (["--sizes", "medium"], "valid sizes: small, large"),
+    (["--backend", "cuda"], "valid backends: auto, native, mjx"),
+    (["--attempts", "0"], "--attempts must be a positive integer"),
+    (["--successes", "-3"], "--successes must be a positive integer"),
+    (["--batch", "100000000"], "use a smaller --batch"),
+])
+def test_bad_input_exits_2_with_a_message(args, message, tmp_path):
+    result = _collect(*args, "--out", str(tmp_path / "x"), check=False)
+    assert result.returncode == 2 and message in result.stderr
+    assert not (tmp_path / "x" / "grasps.h5").exists()
+
+
+def test_other_config_on_existing_dir_is_refused_and_untouched(reference, tmp_path):
+    import shutil
+
+    copy = tmp_path / "copy"
+    shutil.copytree(reference, copy, symlinks=True)
+    before = _rows(copy)
+    result = _collect("--attempts", "12", "--batch", "4", "--out", str(copy), "--seed", "4", check=False)
+    assert result.returncode == 2 and "differs in: seed" in result.stderr
+    _assert_same_rows(before, _rows(copy))
+
+
+def test_unwritable_out_exits_2(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a directory")
+    result = _collect("--attempts", "2", "--out", str(blocker / "sub"), check=False)
+    assert result.returncode == 2 and "cannot write to --out" in result.stderr
+
+
+def test_dataset_open_refuses_foreign_files(tmp_path):
+    import h5py
+
+    with h5py.File(tmp_path / "other.h5", "w") as f:
+        f["x"] = 1
+    with pytest.raises(ValueError, match="not a mogx data set"):
+        mogx.dataset.open(tmp_path / "other.h5")
+    with h5py.File(tmp_path / "future.h5", "w") as f:
+        f.attrs["schema_version"] = 99
+    with pytest.raises(ValueError, match="schema version 99"):
+        mogx.dataset.open(tmp_path / "future.h5")
+    with pytest.raises(FileNotFoundError):
+        mogx.dataset.open(tmp_path / "none")
