@@ -27,8 +27,8 @@ import numpy as np
 
 from mogx import __version__
 from mogx.dataset import FILE_NAME, SCHEMA_VERSION
-from mogx.models.objects import BASIC_SHAPES, EVERYDAY_OBJECTS, OBJECT_KINDS, check_kind, check_size, sizes_of
-from mogx.models.scene import N_OBJECTS_RANGE, SceneConfig
+from mogx.models.objects import BASIC_SHAPES, EVERYDAY_OBJECTS, OBJECT_KINDS, check_size, sizes_of
+from mogx.models.scene import N_OBJECTS_RANGE, SceneConfig, build_spec, compile_scene
 from mogx.rollout.config import GraspConfig
 from mogx.rollout.engine import BACKENDS, GraspEngine, resolve_backend
 
@@ -48,16 +48,12 @@ class UsageError(Exception):
 
 @dataclasses.dataclass(frozen=True)
 class RunConfig:
-    objects: tuple
-    sizes: tuple
+    streams: tuple  # ((kind, size), ...) in collection order
     attempts: int | None
     successes: int | None
     n_objects: int
     seed: int
     grasp: GraspConfig
-
-    def streams(self) -> list[tuple[str, str]]:
-        return [(k, s) for k in self.objects for s in self.sizes]
 
     def as_json(self) -> dict:
         d = dataclasses.asdict(self)
@@ -92,35 +88,37 @@ def _run_config(args) -> RunConfig:
         raise UsageError(f"unknown preset {args.preset!r}; valid presets: {', '.join(PRESETS)}")
     preset = PRESETS[args.preset]
     objects = args.objects.split(",") if args.objects else preset["objects"]
-    for kind in objects:
-        check_kind(kind)
     sizes = args.sizes.split(",") if args.sizes else None
     streams = []
     for kind in objects:
-        for size in (sizes or (preset["sizes"] if set(preset["sizes"]) <= set(sizes_of(kind)) else sizes_of(kind))):
-            check_size(kind, size)
+        # a preset's sizes apply to the kinds that have them; --sizes applies to every kind
+        for size in sizes or [s for s in preset["sizes"] if s in sizes_of(kind)] or sizes_of(kind):
+            check_size(kind, size)  # also rejects an unknown kind, naming the valid ones
             streams.append((kind, size))
     for name in ("successes", "attempts", "batch", "n_objects"):
         value = getattr(args, name)
         if value is not None and value <= 0:
             raise UsageError(f"--{name.replace('_', '-')} must be a positive integer, got {value}")
+    if args.seed < 0:
+        raise UsageError(f"--seed must be a non-negative integer, got {args.seed}")
     lo, hi = N_OBJECTS_RANGE
     if not lo <= args.n_objects <= hi:
         raise UsageError(f"--n-objects must be in [{lo}, {hi}], got {args.n_objects}")
     attempts, successes = args.attempts, args.successes
     if attempts is None and successes is None:
         attempts, successes = preset["attempts"], preset["successes"]
-    if successes is not None and successes >= IDS_PER_STREAM // 10 or (attempts or 0) >= IDS_PER_STREAM:
-        raise UsageError(f"at most {IDS_PER_STREAM - 1} attempts per kind and size")
+    if max(attempts or 0, successes or 0) >= IDS_PER_STREAM:
+        raise UsageError(f"at most {IDS_PER_STREAM - 1} attempts or successes per kind and size")
     resolve_backend(args.backend)
-    return RunConfig(objects=tuple(dict.fromkeys(k for k, _ in streams)), sizes=tuple(dict.fromkeys(s for _, s in streams)),
-                     attempts=attempts, successes=successes, n_objects=args.n_objects, seed=args.seed,
-                     grasp=GraspConfig())
+    return RunConfig(streams=tuple(dict.fromkeys(streams)), attempts=attempts, successes=successes,
+                     n_objects=args.n_objects, seed=args.seed, grasp=GraspConfig())
 
 
-def _check_memory(batch: int, n_objects: int) -> None:
-    # An MjData of a bin scene is about 0.3 MB per object with contacts; refuse what cannot fit.
-    need = batch * (2e6 + 0.4e6 * n_objects)
+def _check_memory(run: RunConfig, batch: int) -> None:
+    """Refuses a batch whose MjData (one per slot: a persistent mujoco.batch) cannot fit."""
+    kind, size = run.streams[0]
+    model = compile_scene(SceneConfig(kind, size, run.n_objects, timestep_s=run.grasp.timestep_s))
+    need = batch * (model.narena + model.nbuffer)
     available = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_AVPHYS_PAGES")
     if need > 0.8 * available:
         raise UsageError(f"--batch {batch} needs about {need / 2**30:.1f} GiB, more than this machine has free "
@@ -200,8 +198,8 @@ def _parts(out: Path, run: RunConfig, attempts: np.ndarray) -> list[Path]:
     keep = []
     for path in sorted((out / "parts").glob("*.h5")) if (out / "parts").exists() else []:
         stem, first = path.stem.rsplit("_", 1)
-        stream = next((i for i, (k, s) in enumerate(run.streams()) if f"{k}_{s}" == stem), None)
-        if stream is None or int(first) - _stream_base(run.streams()[stream]) >= attempts[stream]:
+        stream = next((i for i, (k, s) in enumerate(run.streams) if f"{k}_{s}" == stem), None)
+        if stream is None or int(first) - _stream_base(run.streams[stream]) >= attempts[stream]:
             path.unlink()  # written after the last saved state: it will be written again, identically
         else:
             keep.append((stream, int(first), path))
@@ -261,26 +259,28 @@ def _attrs(run: RunConfig, backend: str) -> dict:
 
 # --- the loop -------------------------------------------------------------------------------------
 class Progress:
-    def __init__(self, quiet: bool, total: int | None, label: str):
-        self.quiet, self.start, self.last_print = quiet, time.time(), 0.0
+    def __init__(self, quiet: bool, total: int | None, label: str, already_done: int):
+        self.quiet, self.label, self.start, self.last_print = quiet, label, time.time(), 0.0
+        self.already_done = already_done  # attempts of an earlier run: not in this run's rate
         self.bar = None
         if not quiet and sys.stderr.isatty():
             from tqdm import tqdm
 
-            self.bar = tqdm(total=total, desc=label, unit="grasp", file=sys.stderr)
+            self.bar = tqdm(total=total, initial=already_done, desc=label, unit="grasp", file=sys.stderr)
 
-    def update(self, attempts: int, successes: int, new: int, remaining_estimate: float | None) -> None:
+    def update(self, attempts: int, successes: int, new: int, remaining_attempts: float | None) -> None:
+        """remaining_attempts: attempts still to go (estimated from the success rate for --successes)."""
         if self.quiet:
             return
-        elapsed = time.time() - self.start
-        rate = attempts / max(elapsed, 1e-9)
-        info = f"attempts {attempts} successes {successes} ({successes / max(attempts, 1):.1%}) {rate:.2f} grasps/s"
-        eta = f" ETA {remaining_estimate / max(rate, 1e-9):.0f}s" if remaining_estimate is not None else ""
+        rate = (attempts - self.already_done) / max(time.time() - self.start, 1e-9)
+        info = f"successes {successes} ({successes / max(attempts, 1):.1%}) {rate:.2f} grasps/s"
+        if remaining_attempts is not None:
+            info += f" ETA {remaining_attempts / max(rate, 1e-9):.0f}s"
         if self.bar is not None:
             self.bar.update(new)
-            self.bar.set_postfix_str(info.split(" ", 2)[2] + eta)
+            self.bar.set_postfix_str(info)
         elif time.time() - self.last_print > 5:
-            print(info + eta, file=sys.stderr, flush=True)
+            print(f"{self.label}: attempts {attempts} {info}", file=sys.stderr, flush=True)
             self.last_print = time.time()
 
     def close(self):
@@ -289,7 +289,7 @@ class Progress:
 
 
 def collect(run: RunConfig, out: Path, backend: str, batch: int, quiet: bool) -> None:
-    streams = run.streams()
+    streams = run.streams
     state = RunState(out, len(streams))
     parts = _parts(out, run, state.attempts)
     backend = resolve_backend(backend)
@@ -297,11 +297,16 @@ def collect(run: RunConfig, out: Path, backend: str, batch: int, quiet: bool) ->
     goal = run.attempts if run.attempts is not None else run.successes
     _write_index(out, parts, attrs, models)  # from the first moment on, DIR opens as a data set
     for i, (kind, size) in enumerate(streams):
+        models[f"{kind}_{size}"] = _model_xml(kind, size, run)
+        if run.attempts is not None:
+            done = lambda: state.attempts[i] >= run.attempts
+        else:
+            done = lambda: state.successes[i] >= run.successes
+        if done():  # finished before a resume
+            continue
         engine = GraspEngine(SceneConfig(kind, size, run.n_objects), run.grasp, seed=run.seed, backend=backend,
                              batch_size=batch)
-        models[f"{kind}_{size}"] = _model_xml(kind, size, run)
-        progress = Progress(quiet, run.attempts, f"{kind} {size}")
-        done = lambda: state.attempts[i] >= run.attempts if run.attempts is not None else state.successes[i] >= run.successes
+        progress = Progress(quiet, run.attempts, f"{kind} {size}", int(state.attempts[i]))
         while not done():
             n = batch if run.attempts is None else min(batch, run.attempts - state.attempts[i])
             ids = _stream_base((kind, size)) + state.attempts[i] + np.arange(n)
@@ -318,11 +323,12 @@ def collect(run: RunConfig, out: Path, backend: str, batch: int, quiet: bool) ->
             state.attempts[i] += count
             state.successes[i] += int(rows["success"].sum())
             state.save()
-            remaining = None
             if run.attempts is not None:
                 remaining = run.attempts - state.attempts[i]
-            elif state.successes[i]:
+            elif state.successes[i]:  # attempts per success so far, times the successes to go
                 remaining = (run.successes - state.successes[i]) * state.attempts[i] / state.successes[i]
+            else:
+                remaining = None
             progress.update(int(state.attempts[i]), int(state.successes[i]), count, remaining)
         progress.close()
     _write_index(out, parts, attrs, models)
@@ -336,8 +342,6 @@ def collect(run: RunConfig, out: Path, backend: str, batch: int, quiet: bool) ->
 
 
 def _model_xml(kind: str, size: str, run: RunConfig) -> str:
-    from mogx.models.scene import build_spec
-
     spec = build_spec(SceneConfig(kind, size, run.n_objects, timestep_s=run.grasp.timestep_s))
     spec.compile()
     return spec.to_xml()
@@ -348,7 +352,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     try:
         run = _run_config(args)
-        _check_memory(args.batch, args.n_objects)
+        _check_memory(run, args.batch)
         out = Path(args.out or f"runs/{args.preset}")
         _prepare_dir(out, run, args.overwrite)
     except (UsageError, ValueError) as error:

@@ -94,7 +94,7 @@ def test_successes_goal_stops_at_the_nth_success(tmp_path, monkeypatch):
     monkeypatch.setattr(collect, "GraspEngine", FakeEngine)
     monkeypatch.setattr(collect, "_model_xml", lambda *a: "<mujoco/>")
     for batch in (4, 7):
-        run = collect.RunConfig(objects=("sphere",), sizes=("large",), attempts=None, successes=3, n_objects=10,
+        run = collect.RunConfig(streams=(("sphere", "large"),), attempts=None, successes=3, n_objects=10,
                                 seed=0, grasp=collect.GraspConfig())
         out = tmp_path / f"b{batch}"
         collect._prepare_dir(out, run, overwrite=False)
@@ -111,11 +111,24 @@ def test_successes_goal_stops_at_the_nth_success(tmp_path, monkeypatch):
     (["--attempts", "0"], "--attempts must be a positive integer"),
     (["--successes", "-3"], "--successes must be a positive integer"),
     (["--batch", "100000000"], "use a smaller --batch"),
+    (["--seed", "-1"], "--seed must be a non-negative integer"),
 ])
 def test_bad_input_exits_2_with_a_message(args, message, tmp_path):
     result = _collect(*args, "--out", str(tmp_path / "x"), check=False)
     assert result.returncode == 2 and message in result.stderr
     assert not (tmp_path / "x" / "grasps.h5").exists()
+
+
+def test_streams_of_mixed_kinds_take_each_kinds_own_sizes():
+    import mogx.collect as collect
+
+    args = collect._parser().parse_args(["--objects", "sphere,coin", "--attempts", "3"])
+    assert collect._run_config(args).streams == (("sphere", "large"), ("coin", "real"))
+    args = collect._parser().parse_args(["--preset", "everyday", "--objects", "coin,cone"])
+    assert collect._run_config(args).streams == (("coin", "real"), ("cone", "small"), ("cone", "large"))
+    args = collect._parser().parse_args(["--objects", "coin", "--sizes", "small"])
+    with pytest.raises(ValueError, match="valid sizes: real"):
+        collect._run_config(args)
 
 
 def test_other_config_on_existing_dir_is_refused_and_untouched(reference, tmp_path):

@@ -87,10 +87,9 @@ def test_joint_ranges_and_mass(hand):
         np.testing.assert_allclose(model.joint(name).range, [0, np.deg2rad(140)])
     for name in bh.DISTAL_JOINTS:
         np.testing.assert_allclose(model.joint(name).range, [0, 0.84])
-    assert [model.actuator(i).name for i in range(model.nu)][-4:] == ["bh_f1", "bh_f2", "bh_f3", "bh_spread"][:0] + \
-        [model.actuator(i).name for i in range(model.nu)][-4:]
-    hand_actuators = {"bh_f1", "bh_f2", "bh_f3", "bh_spread"}
-    assert hand_actuators <= {model.actuator(i).name for i in range(model.nu)}
+    # four hand motors as on the real hand, plus the wrist's four servos
+    actuators = {model.actuator(i).name for i in range(model.nu)}
+    assert actuators == {"bh_f1", "bh_f2", "bh_f3", "bh_spread", *bh.WRIST_JOINTS}
     assert 0.9 <= model.body_subtreemass[model.body("bh_palm").id] <= 1.2
     assert model.nsensor == 96 + 3 + 8
     assert sum(model.sensor(i).name.startswith("bh_tactile_") for i in range(model.nsensor)) == 96

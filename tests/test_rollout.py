@@ -1,5 +1,6 @@
 """The grasp engine: random-walk statistics, determinism, evaluation, divergence, replay."""
 
+import copy
 import dataclasses
 
 import jax
@@ -64,8 +65,8 @@ def test_plan_depends_only_on_seed_and_grasp_id(engine):
         assert plan_a[f][2] == plan_b[f][1]
     for f in sched_a:
         assert sched_a[f][2] == sched_b[f][1]
-    other_seed = GraspEngine.__new__(GraspEngine)
-    other_seed.__dict__.update(engine.__dict__, seed=8)
+    other_seed = copy.copy(engine)
+    other_seed.seed = 8
     assert other_seed.plan([7])[1]["x_m"][0] != plan_a["x_m"][2]
 
 

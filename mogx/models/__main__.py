@@ -43,8 +43,7 @@ def main(argv=None) -> int:
         parser.error(str(error))  # exit status 2
     if args.command == "export":
         spec = build_spec(config)
-        model = compile_scene(config)
-        spec.compile()
+        model = spec.compile()
         with open(args.out, "w") as f:
             f.write(spec.to_xml())
         print(f"wrote {args.out} ({model.nbody} bodies, nq={model.nq})")

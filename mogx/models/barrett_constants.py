@@ -23,7 +23,6 @@ A2_M = 0.070  # proximal link: proximal axis to distal axis
 A3_M = 0.050  # distal link: distal axis to fingertip
 DW_M = 0.076  # wrist plane to the plane of the proximal axes
 D3_M = 0.0095  # fingertip offset to the palmar side of the distal link
-PHI2_RAD = 0.0
 PHI3_RAD = np.deg2rad(42.0)  # distal rest angle relative to the proximal link
 FINGER_R = (-1, 1, 0)  # r_k: spread-axis side (F3 has no spread joint)
 FINGER_J = (1, 1, -1)  # j_k: F1, F2 point to -y at spread 0, F3 to +y
@@ -72,7 +71,6 @@ FINGER_ACTUATORS = ("bh_f1", "bh_f2", "bh_f3")
 SPREAD_ACTUATOR = "bh_spread"
 TIP_SITES = ("bh_f1_tip", "bh_f2_tip", "bh_f3_tip")
 PALM_BODY = "bh_palm"
-TACTILE_PADS = ("palm", "f1_tip", "f2_tip", "f3_tip")
 TACTILE_GRID = (4, 6)  # 24 cells a pad
 STRAIN_SENSORS = ("bh_f1_strain", "bh_f2_strain", "bh_f3_strain")
 

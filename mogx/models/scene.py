@@ -92,8 +92,7 @@ def build_spec(config: SceneConfig) -> mujoco.MjSpec:
     model = object_model(config.kind, config.size)
     for i in range(config.n_objects):
         add_object(spec, model, i, pos=[0, 0, 1 + i], quat=[1, 0, 0, 0], collision=OBJECT_COLLISION)
-    key = spec.add_key(name="home")
-    del key  # the home keyframe is the parked hand; filled in by compile_scene
+    spec.add_key(name="home")  # the parked hand; its values are set by compile_scene
     return spec
 
 

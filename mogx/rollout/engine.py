@@ -4,10 +4,11 @@
     results = engine.run(np.arange(256))        # dict of per-grasp arrays
     engine.replay(17)                           # grasp 17 again, on native
 
-Both backends return the same columns (see RESULT_FIELDS); the engine knows no
+Both backends return the same columns (docs/dataset.md); the engine knows no
 files: collection writes them.
 """
 
+import copy
 import dataclasses
 import functools
 
@@ -23,8 +24,6 @@ from mogx.rollout.config import GraspConfig
 from mogx.rollout.scene_state import SceneLayout, initial_state, pile_top_z
 
 BACKENDS = ("auto", "native", "mjx")
-PLAN_FIELDS = policy.GraspPlan._fields
-SCHEDULE_FIELDS = policy.Schedule._fields
 
 
 def resolve_backend(backend: str) -> str:
@@ -52,7 +51,7 @@ class GraspEngine:
         self.layout = SceneLayout.of(self.model, self.scene, config.preshape_rad)
         self.piles = settled_piles(self.model, self.scene, pile_seeds(self.seed, config.n_piles))
         self.pile_top = pile_top_z(self.layout, self.piles, object_model(scene.kind, scene.size).radius_m)
-        self._plan_fn = jax.jit(jax.vmap(functools.partial(self._plan_one)))
+        self._plan_fn = jax.jit(jax.vmap(self._plan_one, in_axes=(0, None)))
         self._controls_fn = jax.jit(jax.vmap(functools.partial(policy.tick_controls, config)))
         self._mjx = None
 
@@ -66,7 +65,7 @@ class GraspEngine:
     def plan(self, grasp_ids) -> tuple[np.ndarray, dict, dict]:
         """(keys, plan columns, schedule columns) of the grasps, as numpy."""
         keys = policy.grasp_keys(self.seed, np.asarray(grasp_ids))
-        plan, schedule = self._plan_fn(keys, jp.broadcast_to(jp.asarray(self.pile_top), (len(keys), len(self.pile_top))))
+        plan, schedule = self._plan_fn(keys, jp.asarray(self.pile_top))
         as_np = lambda nt: {f: np.asarray(v) for f, v in nt._asdict().items()}
         return np.asarray(keys), as_np(plan), as_np(schedule)
 
@@ -89,38 +88,33 @@ class GraspEngine:
 
     # --- running ------------------------------------------------------------------------
     def run(self, grasp_ids, on_done=None) -> dict:
-        """Runs the grasps and returns per-grasp columns (RESULT_FIELDS), in the order given."""
+        """Runs the grasps and returns per-grasp columns (docs/dataset.md), in the order given."""
         grasp_ids = np.asarray(grasp_ids, dtype=np.int64)
         if grasp_ids.ndim != 1 or len(grasp_ids) == 0 or (grasp_ids < 0).any():
             raise ValueError("grasp_ids must be a non-empty 1-D array of non-negative integers")
+        planned = self.plan(grasp_ids)
         if self.backend == "native":
             from mogx.rollout import native
 
-            records = native.run(self, grasp_ids, self.batch_size, self.nthread, on_done)
+            records = native.run(self, planned, self.batch_size, self.nthread, on_done)
         else:
             from mogx.rollout import mjx_backend
 
             if self._mjx is None:
                 self._mjx = mjx_backend.MjxRunner(self)
-            records = self._mjx.run(grasp_ids, self.batch_size, on_done)
-        return self._columns(grasp_ids, records)
-
-    def _columns(self, grasp_ids, records) -> dict:
-        keys, plan, schedule = self.plan(grasp_ids)
-        out = {"grasp_id": grasp_ids, "key": keys.astype(np.uint32)}
-        out.update({f: plan[f] for f in PLAN_FIELDS})
-        out.update({f: schedule[f] for f in SCHEDULE_FIELDS})
+            records = self._mjx.run(planned, self.batch_size, on_done)
+        keys, plan, schedule = planned
+        out = {"grasp_id": grasp_ids, "key": keys.astype(np.uint32), **plan, **schedule}
         for field in records[0]:
             out[field] = np.stack([np.asarray(r[field]) for r in records])
         return out
 
     def replay(self, grasp_id: int) -> dict:
-        """Re-simulates one grasp on native (one thread) and returns its row."""
-        if self.backend == "native" and self.nthread == 1:
-            engine = self
-        else:
-            engine = GraspEngine.__new__(GraspEngine)
-            engine.__dict__.update(self.__dict__)
-            engine.backend, engine.nthread = "native", 1
-        row = engine.run([grasp_id])
-        return {k: v[0] for k, v in row.items()}
+        """Re-simulates one grasp alone on native and returns its row.
+
+        mujoco.batch is bit-identical to one MjData per simulation at any thread
+        count, so this reproduces the grasp as any batch on native ran it.
+        """
+        engine = copy.copy(self)  # shares the compiled model and the piles
+        engine.backend, engine.batch_size, engine.nthread, engine._mjx = "native", 1, 1, None
+        return {k: v[0] for k, v in engine.run([grasp_id]).items()}

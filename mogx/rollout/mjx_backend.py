@@ -60,16 +60,18 @@ class MjxRunner:
         (d, target, before, bad), _ = jax.lax.scan(tick, init, jp.arange(self.n_ticks))
         return d, target, before, bad
 
-    def run(self, grasp_ids, batch_size: int, on_done=None) -> list[dict]:
+    def run(self, planned, batch_size: int, on_done=None) -> list[dict]:
+        """Runs the planned grasps (engine.plan's keys, plan, schedule); one record each, in order."""
         engine = self.engine
         model, layout, config = engine.model, engine.layout, engine.config
-        keys, plan, schedule = engine.plan(grasp_ids)
+        keys, plan, schedule = planned
+        n = len(keys)
         n_dev = len(jax.devices())
-        width = -(-min(batch_size, len(grasp_ids)) // n_dev) * n_dev  # a multiple of the device count
+        width = -(-min(batch_size, n) // n_dev) * n_dev  # a multiple of the device count
         records = []
         data = mujoco.MjData(model)
-        for start in range(0, len(grasp_ids), width):
-            real = np.arange(start, min(start + width, len(grasp_ids)))
+        for start in range(0, n, width):
+            real = np.arange(start, min(start + width, n))
             idx = np.concatenate([real, np.full(width - len(real), real[-1])])  # pad: one compiled shape
             states = [engine.initial_state(int(g), plan, schedule) for g in idx]
             qpos0 = jp.asarray(np.stack([s[0] for s in states]), self.d0.qpos.dtype)

@@ -15,12 +15,12 @@ from mogx.rollout.evaluate import evaluate
 from mogx.rollout.scene_state import diverged
 
 
-def run(engine, grasp_ids: np.ndarray, batch_size: int, nthread: int = 0, on_done=None) -> list[dict]:
-    """Runs the grasps; returns one record per grasp id, in the order given."""
+def run(engine, planned, batch_size: int, nthread: int = 0, on_done=None) -> list[dict]:
+    """Runs the planned grasps (engine.plan's keys, plan, schedule); one record each, in order."""
     model, layout, config = engine.model, engine.layout, engine.config
-    n = len(grasp_ids)
+    keys, plan, schedule = planned
+    n = len(keys)
     slots = min(batch_size, n)
-    keys, plan, schedule = engine.plan(grasp_ids)
     batch = mujoco.batch.Batch(model, slots, nthread, persistent=True)
     qpos, qvel, ctrl, qacc = (batch.bind(f) for f in ("qpos", "qvel", "ctrl", "qacc"))
     warnings = batch.warning
