@@ -8,4 +8,3 @@ __version__ = "0.1.0"
 # machines without a display (most that run mogx) render through OSMesa.
 if "DISPLAY" not in os.environ:
     os.environ.setdefault("MUJOCO_GL", "osmesa")
-    os.environ.setdefault("PYOPENGL_PLATFORM", os.environ["MUJOCO_GL"])

@@ -85,6 +85,9 @@ def build_spec(config: SceneConfig) -> mujoco.MjSpec:
     spec.option.iterations = 50
     spec.option.ls_iterations = 50
     spec.visual.global_.offwidth, spec.visual.global_.offheight = 1280, 960
+    # Fixed scene statistics: the placeholder object poses would otherwise set the
+    # extent (and with it the camera's clipping planes) from where objects start.
+    spec.stat.extent, spec.stat.center, spec.stat.meansize = 0.8, [0, 0, 0.2], 0.02
     spec.worldbody.add_light(pos=[0, -0.3, 1.2], dir=[0, 0.25, -1], diffuse=[0.8, 0.8, 0.8])
     spec.worldbody.add_camera(name="side", pos=[0.45, -0.5, 0.5], xyaxes=[0.743, 0.669, 0, -0.329, 0.366, 0.871])
     _add_bin(spec, config.bin)
