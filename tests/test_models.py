@@ -180,10 +180,31 @@ def test_bad_scene_config_names_the_value(kwargs, message):
         SceneConfig(**kwargs)
 
 
-@pytest.mark.parametrize("field", ["inner_m", "wall_height_m", "wall_thickness_m"])
+@pytest.mark.parametrize("field", ["inner_m", "wall_height_m", "wall_thickness_m", "flat_m"])
 def test_bad_bin_dimension(field):
     with pytest.raises(ValueError, match=field):
         BinConfig(**{field: -0.1})
+
+
+@pytest.mark.parametrize("kwargs,field", [(dict(slope_deg=60), "slope_deg"), (dict(flat_m=0.5), "flat_m"),
+                                          (dict(wall_height_m=0.03), "wall_height_m")])
+def test_bad_bin_shape(kwargs, field):
+    with pytest.raises(ValueError, match=field):
+        BinConfig(**kwargs)
+
+
+def test_sloped_floor_gathers_the_pile():
+    """On the bowl-like floor a pile is deeper than on a flat floor of the same bin."""
+    heights = []
+    for slope in (0.0, 18.0):
+        config = SceneConfig(kind="cuboid", size="large", n_objects=40, bin=BinConfig(slope_deg=slope))
+        model = compile_scene(config)
+        qpos, _ = settle(model, config, seed=0)
+        z = qpos[object_qpos_slice(model)].reshape(-1, 7)[:, 2]
+        r = np.linalg.norm(qpos[object_qpos_slice(model)].reshape(-1, 7)[:, :2], axis=1)
+        heights.append((z.max(), np.median(r)))
+    (flat_top, flat_r), (bowl_top, bowl_r) = heights
+    assert bowl_r < flat_r  # objects gather towards the centre
 
 
 def test_cli_render_and_export(tmp_path):

@@ -147,7 +147,9 @@ def add_barrett_hand(spec: mujoco.MjSpec) -> None:
                                    (bh.WRIST_FORCE_LIMIT_N,) * 3 + (bh.WRIST_YAW_TORQUE_LIMIT_NM,)):
         act = spec.add_actuator(name=name, target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
         act.set_to_position(kp=kp, kv=kv)
-        act.forcerange, act.forcelimited = (-limit, limit), True
+        # pushing down into a pile the arm gives way early (a UR5e's force stop); lifting it may pull harder
+        low = -bh.WRIST_PUSH_LIMIT_N if name == bh.WRIST_JOINTS[2] else -limit
+        act.forcerange, act.forcelimited = (low, limit), True
 
     palm = wrist.add_body(name=bh.PALM_BODY, quat=_quat_x(np.pi), gravcomp=1.0)
     hx, hy, hz = bh.PALM_HALF_SIZE_M

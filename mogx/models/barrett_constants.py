@@ -46,14 +46,16 @@ PROXIMAL_HALF_THICK_M = 0.010
 DISTAL_HALF_THICK_M = 0.008
 PALM_HALF_SIZE_M = (0.045, 0.060, 0.034)  # palm box around the knuckles
 
-# --- drive. The active load is 2 kg per finger [BH-WIKI], about 20 N at the tip of
-# the distal link: the distal torque is 3x the motor's proximal-equivalent torque
-# (375:1 vs 125:1), so a proximal-equivalent stall torque of 20 N * A3 / 3 = 0.33 N m.
-FINGER_STALL_NM = 0.33
-# TorqueSwitch breakaway torque at the proximal joint. Barrett sets it at the
-# factory; it must exceed the torque that lifts the finger against gravity
-# (about 0.1 N m) and stay below the stall torque so the distal goes on closing.
-BREAKAWAY_NM = 0.22
+# --- drive. Torques are the motor's, in proximal-equivalent N m (the distal joint gets 3x
+# through its 375:1 gear). The Barrett wiki quotes a 2 kg active load per finger. The values
+# here were chosen by measurement (docs/rollout.md): with 0.33 / 0.22 N m (a 20 N tip force
+# through the distal gear) the fingers could not close through a pile (11 % two-object grasps
+# on large spheres); 0.6 / 0.4 N m gave 25 %. They give 5 N at the tip of a straight finger
+# through the proximal link, and up to 36 N at the distal tip: above the 2 kg figure.
+FINGER_STALL_NM = 0.6
+# TorqueSwitch breakaway torque at the proximal joint: above the 0.1 N m that lifts the finger
+# against gravity, below the stall torque so that the distal goes on closing.
+BREAKAWAY_NM = 0.4
 SPREAD_STALL_NM = 1.0
 MOTOR_KP_NM_PER_RAD = 6.0  # servo stiffness of the finger motor, proximal-equivalent
 MOTOR_ARMATURE = 2e-4  # reflected rotor inertia, kg m^2 (small: the gear is 125:1)
@@ -79,6 +81,7 @@ STRAIN_SENSORS = ("bh_f1_strain", "bh_f2_strain", "bh_f3_strain")
 WRIST_KP_N_PER_M = 2000.0
 WRIST_KV_N_S_PER_M = 130.0  # about critical for the 2.2 kg carriage and hand
 WRIST_FORCE_LIMIT_N = 25.0
+WRIST_PUSH_LIMIT_N = 8.0  # downwards, beyond the weight the arm carries
 WRIST_YAW_KP = 50.0
 WRIST_YAW_KV = 2.0
 WRIST_YAW_TORQUE_LIMIT_NM = 5.0

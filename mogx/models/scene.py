@@ -29,16 +29,31 @@ SETTLE_SPEED_M_S = 0.02  # a pile is settled when no object moves faster than th
 
 @dataclasses.dataclass(frozen=True)
 class BinConfig:
-    """A square bin on the floor. Inner size and walls in metres."""
-    inner_m: float = 0.22
-    wall_height_m: float = 0.07
+    """A square bin on the floor whose floor slopes down to a flat centre, like a bowl,
+    so that a few dozen objects gather into a pile instead of one sparse layer.
+    Lengths in metres; the open hand (about 0.29 m across) fits inside."""
+    inner_m: float = 0.32
+    wall_height_m: float = 0.09
     wall_thickness_m: float = 0.01
+    flat_m: float = 0.10  # side of the flat centre of the floor
+    slope_deg: float = 18.0  # incline of the floor from the flat centre to the walls
 
     def __post_init__(self):
-        for field in dataclasses.fields(self):
-            value = getattr(self, field.name)
+        for name in ("inner_m", "wall_height_m", "wall_thickness_m", "flat_m"):
+            value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
-                raise ValueError(f"BinConfig.{field.name} must be a positive length in metres, got {value!r}")
+                raise ValueError(f"BinConfig.{name} must be a positive length in metres, got {value!r}")
+        if not self.flat_m <= self.inner_m:
+            raise ValueError(f"BinConfig.flat_m must be at most inner_m ({self.inner_m}), got {self.flat_m!r}")
+        if not (np.isfinite(self.slope_deg) and 0 <= self.slope_deg <= 45):
+            raise ValueError(f"BinConfig.slope_deg must be in [0, 45] deg, got {self.slope_deg!r}")
+        if self.rim_above_slope_m <= 0.01:
+            raise ValueError(f"BinConfig.wall_height_m ({self.wall_height_m}) must stand at least 1 cm above the "
+                             f"sloped floor's edge ({self.wall_height_m - self.rim_above_slope_m:.3f} m)")
+
+    @property
+    def rim_above_slope_m(self) -> float:
+        return self.wall_height_m - (self.inner_m - self.flat_m) / 2 * np.tan(np.deg2rad(self.slope_deg))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -71,6 +86,20 @@ def _add_bin(spec: mujoco.MjSpec, b: BinConfig) -> None:
                                         (0, w + t, w, t), (0, -w - t, w, t)]):
         spec.worldbody.add_geom(name=f"bin_wall{i}", type=mujoco.mjtGeom.mjGEOM_BOX, pos=[x, y, h],
                                 size=[sx, sy, h], rgba=(0.55, 0.4, 0.3, 1), **BIN_COLLISION)
+    if b.slope_deg == 0 or b.flat_m >= b.inner_m:
+        return
+    # four plates rising from the flat centre to the walls; their top faces meet the floor
+    slope, half_thick = np.deg2rad(b.slope_deg), 0.005
+    run = w - b.flat_m / 2
+    normal_up = np.array([-np.sin(slope), 0.0, np.cos(slope)])
+    center = np.array([(b.flat_m / 2 + w) / 2, 0.0, run * np.tan(slope) / 2]) - half_thick * normal_up
+    for i, yaw in enumerate(np.arange(4) * np.pi / 2):
+        rz = np.array([[np.cos(yaw), -np.sin(yaw), 0], [np.sin(yaw), np.cos(yaw), 0], [0, 0, 1]])
+        quat = np.zeros(4)
+        mujoco.mju_mulQuat(quat, [np.cos(yaw / 2), 0, 0, np.sin(yaw / 2)], [np.cos(-slope / 2), 0, np.sin(-slope / 2), 0])
+        spec.worldbody.add_geom(name=f"bin_slope{i}", type=mujoco.mjtGeom.mjGEOM_BOX, pos=rz @ center, quat=quat,
+                                size=[run / np.cos(slope) / 2, w, half_thick], rgba=(0.6, 0.45, 0.33, 1),
+                                **BIN_COLLISION)
 
 
 def build_spec(config: SceneConfig) -> mujoco.MjSpec:

@@ -37,16 +37,16 @@ class GraspConfig:
     y_range_m: tuple = (-0.03, 0.03)
     yaw_range_rad: tuple = (0.0, 2 * math.pi)
     spread_range_rad: tuple = (0.0, math.pi)
-    preshape_rad: float = 0.8  # finger flexion while approaching: fingertips point into the pile
-    # descent: the fingertips go this far below the pile's top (never below the floor)
-    depth_range_m: tuple = (0.01, 0.04)
+    preshape_rad: float = 1.2  # finger flexion while approaching: a claw that enters the pile (measured best)
+    # descent: the palm is aimed this far below the pile's top (the wrist force bounds the push)
+    depth_range_m: tuple = (0.03, 0.07)
     descend_speed_m_s: float = 0.15
     # closing: the biased random walk of the paper
     p_flex: float = 0.7
     q_extend: float = 0.1
     step_deg: float = 3.0
     stop: str = "uniform"  # distribution of the closing tick count
-    stop_ticks: tuple = (10, 45)  # uniform: [a, b]; geometric: a + Geom(1/(b - a)) capped at b
+    stop_ticks: tuple = (25, 60)  # uniform: [a, b]; geometric: a + Geom(1/(b - a)) capped at b
     # lift and hold
     lift_height_m: float = 0.15  # palm above the bin's rim at the end of the lift
     lift_speed_m_s: float = 0.3

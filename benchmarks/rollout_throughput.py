@@ -1,0 +1,109 @@
+"""Grasp throughput of the backends beside the raw MuJoCo ceiling, on the same grasps.
+
+The ceiling is mujoco.rollout on all threads stepping the same model from the
+same starting states with the same controls (the policy is open-loop, so its
+controls can be computed up front), for the same number of physics steps, with
+no policy, evaluation or batch bookkeeping in between.
+
+    python benchmarks/rollout_throughput.py [--grasps 64] [--batch 32] [--mjx-grasps 0] [--repeats 3]
+
+Prints a table and writes benchmarks/results/rollout_throughput.json.
+"""
+
+import argparse
+import json
+import os
+import statistics
+import time
+from pathlib import Path
+
+import mujoco
+import mujoco.rollout
+import numpy as np
+
+from mogx.models.scene import SceneConfig
+from mogx.rollout.config import GraspConfig
+from mogx.rollout.engine import GraspEngine
+
+
+def ceiling(engine: GraspEngine, grasp_ids, nthread: int) -> tuple[float, int]:
+    """(seconds, physics steps) of mujoco.rollout on the grasps' own controls."""
+    model, layout, config = engine.model, engine.layout, engine.config
+    keys, plan, schedule = engine.plan(grasp_ids)
+    n, n_ticks = len(keys), int(schedule["t_end"].max())
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    data = mujoco.MjData(model)
+    state = np.zeros((n, mujoco.mj_stateSize(model, spec)))
+    for g in range(n):
+        data.qpos[:], data.ctrl[:] = engine.initial_state(g, plan, schedule)
+        data.qvel[:] = 0.0
+        mujoco.mj_getState(model, data, state[g], spec)
+    target = np.full((n, 3), config.preshape_rad)
+    controls = np.zeros((n_ticks, n, model.nu))
+    for t in range(n_ticks):
+        wrist, spread, target = engine.controls(keys, plan, schedule, np.full(n, t), target)
+        controls[t][:, layout.wrist_ctrl], controls[t][:, layout.finger_ctrl] = wrist, target
+        controls[t][:, layout.spread_ctrl] = spread
+    datas = [mujoco.MjData(model) for _ in range(nthread)]
+    start = time.perf_counter()
+    for t in range(n_ticks):  # one tick a call, feeding the last state on
+        out, _ = mujoco.rollout.rollout(model, datas, state, controls[t][:, None, :], nstep=config.substeps,
+                                        persistent_pool=True)
+        state = out[:, -1, :]
+    elapsed = time.perf_counter() - start
+    return elapsed, n * n_ticks * config.substeps
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--object", default="sphere")
+    parser.add_argument("--size", default="large")
+    parser.add_argument("--n-objects", type=int, default=40)
+    parser.add_argument("--grasps", type=int, default=64)
+    parser.add_argument("--batch", type=int, default=32)
+    parser.add_argument("--mjx-grasps", type=int, default=0, help="also time mjx on this many grasps")
+    parser.add_argument("--repeats", type=int, default=3)
+    args = parser.parse_args()
+    nthread = os.cpu_count()
+    scene = SceneConfig(args.object, args.size, args.n_objects)
+    engine = GraspEngine(scene, GraspConfig(), seed=0, backend="native", batch_size=args.batch)
+    ids = np.arange(args.grasps)
+    engine.run(ids[:2])  # warm up the jitted policy
+    native_s, ceiling_s = [], []
+    for _ in range(args.repeats):  # side by side, alternating
+        start = time.perf_counter()
+        rows = engine.run(ids)
+        native_s.append(time.perf_counter() - start)
+        seconds, ceiling_steps = ceiling(engine, ids, nthread)
+        ceiling_s.append(seconds)
+    native_steps = int(rows["n_ticks"].sum()) * engine.config.substeps
+    result = {
+        "machine": f"{os.cpu_count()} CPU threads", "scene": f"{args.object} {args.size} x{args.n_objects}",
+        "grasps": args.grasps, "batch": args.batch, "repeats": args.repeats,
+        "native_grasps_per_s": args.grasps / statistics.median(native_s),
+        "native_steps_per_s": native_steps / statistics.median(native_s),
+        "ceiling_grasps_per_s": args.grasps / statistics.median(ceiling_s),
+        "ceiling_steps_per_s": ceiling_steps / statistics.median(ceiling_s),
+        "success_rate": float(rows["success"].mean()),
+    }
+    result["native_over_ceiling_steps"] = result["native_steps_per_s"] / result["ceiling_steps_per_s"]
+    if args.mjx_grasps:
+        mjx_engine = GraspEngine(scene, GraspConfig(), seed=0, backend="mjx", batch_size=args.mjx_grasps)
+        start = time.perf_counter()
+        mjx_engine.run(ids[: args.mjx_grasps])
+        result["mjx_first_call_s"] = time.perf_counter() - start
+        start = time.perf_counter()
+        mjx_rows = mjx_engine.run(ids[: args.mjx_grasps])
+        seconds = time.perf_counter() - start
+        result["mjx_grasps_per_s"] = args.mjx_grasps / seconds
+        result["mjx_steps_per_s"] = args.mjx_grasps * mjx_engine._mjx.n_ticks * engine.config.substeps / seconds
+        result["mjx_over_native_grasps"] = result["mjx_grasps_per_s"] / result["native_grasps_per_s"]
+    for key, value in result.items():
+        print(f"{key:28s} {value:.4g}" if isinstance(value, float) else f"{key:28s} {value}")
+    out = Path(__file__).parent / "results"
+    out.mkdir(exist_ok=True)
+    (out / "rollout_throughput.json").write_text(json.dumps(result, indent=1))
+
+
+if __name__ == "__main__":
+    main()
