@@ -195,3 +195,14 @@ def test_bad_grasp_config_names_the_field(kwargs, field):
 def test_config_json_round_trip():
     config = GraspConfig(stop="geometric", x_range_m=(0.01, 0.01))
     assert GraspConfig.from_json(config.to_json()) == config
+
+
+def test_default_routine_picks_several_large_spheres():
+    """Regression guard for the grasp itself: on the defaults, grasps 0-7 of seed 0 on a pile
+    of 40 large spheres (measured: ids 1 and 6 hold two) pick objects, and some pick two or more."""
+    engine = GraspEngine(SceneConfig("sphere", "large"), GraspConfig(), seed=0, backend="native", batch_size=8)
+    rows = engine.run(np.arange(8))
+    assert not rows["diverged"].any()
+    assert rows["success"].sum() >= 1 and (rows["held_count"] >= 1).sum() >= 3
+    held = rows["held_mask"][rows["success"]]
+    assert (held.sum(axis=1) >= 2).all()
