@@ -3,6 +3,7 @@
 Presets:
   demo      sphere, large, 256 attempts: a small real data set in a few minutes (default)
   paper     the 11 basic shapes x 2 sizes, until 26,200 successes in total (1,191 each)
+            (a kind and size gives up after --max-attempts, default 100 x successes)
   everyday  the 8 everyday objects, until 100 successes each (the paper's rule)
 
 Layout of DIR: parts/*.h5 (immutable, one per batch, renamed into place when
@@ -51,6 +52,7 @@ class RunConfig:
     streams: tuple  # ((kind, size), ...) in collection order
     attempts: int | None
     successes: int | None
+    max_attempts: int | None  # with successes: give a kind and size up after this many attempts
     n_objects: int
     seed: int
     grasp: GraspConfig
@@ -73,6 +75,8 @@ def _parser() -> argparse.ArgumentParser:
     goal = p.add_mutually_exclusive_group()
     goal.add_argument("--successes", type=int, help="per kind and size, attempt until N successes")
     goal.add_argument("--attempts", type=int, help="per kind and size, exactly N attempts")
+    p.add_argument("--max-attempts", type=int,
+                   help="with --successes: stop a kind and size after N attempts (default 100 x successes)")
     p.add_argument("--n-objects", type=int, default=40, help=f"objects per bin {N_OBJECTS_RANGE} (default 40)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--backend", default="auto", help=f"one of: {', '.join(BACKENDS)}")
@@ -95,7 +99,7 @@ def _run_config(args) -> RunConfig:
         for size in sizes or [s for s in preset["sizes"] if s in sizes_of(kind)] or sizes_of(kind):
             check_size(kind, size)  # also rejects an unknown kind, naming the valid ones
             streams.append((kind, size))
-    for name in ("successes", "attempts", "batch", "n_objects"):
+    for name in ("successes", "attempts", "max_attempts", "batch", "n_objects"):
         value = getattr(args, name)
         if value is not None and value <= 0:
             raise UsageError(f"--{name.replace('_', '-')} must be a positive integer, got {value}")
@@ -110,8 +114,11 @@ def _run_config(args) -> RunConfig:
     if max(attempts or 0, successes or 0) >= IDS_PER_STREAM:
         raise UsageError(f"at most {IDS_PER_STREAM - 1} attempts or successes per kind and size")
     resolve_backend(args.backend)
+    max_attempts = None
+    if successes is not None:
+        max_attempts = min(args.max_attempts or 100 * successes, IDS_PER_STREAM - 1)
     return RunConfig(streams=tuple(dict.fromkeys(streams)), attempts=attempts, successes=successes,
-                     n_objects=args.n_objects, seed=args.seed, grasp=GraspConfig())
+                     max_attempts=max_attempts, n_objects=args.n_objects, seed=args.seed, grasp=GraspConfig())
 
 
 def _check_memory(run: RunConfig, batch: int) -> None:
@@ -300,15 +307,15 @@ def collect(run: RunConfig, out: Path, backend: str, batch: int, quiet: bool) ->
         models[f"{kind}_{size}"] = _model_xml(kind, size, run)
         if run.attempts is not None:
             done = lambda: state.attempts[i] >= run.attempts
-        else:
-            done = lambda: state.successes[i] >= run.successes
+        else:  # a kind the routine cannot pick from must not run forever
+            done = lambda: state.successes[i] >= run.successes or state.attempts[i] >= run.max_attempts
         if done():  # finished before a resume
             continue
         engine = GraspEngine(SceneConfig(kind, size, run.n_objects), run.grasp, seed=run.seed, backend=backend,
                              batch_size=batch)
         progress = Progress(quiet, run.attempts, f"{kind} {size}", int(state.attempts[i]))
         while not done():
-            n = batch if run.attempts is None else min(batch, run.attempts - state.attempts[i])
+            n = min(batch, (run.attempts or run.max_attempts) - state.attempts[i])
             ids = _stream_base((kind, size)) + state.attempts[i] + np.arange(n)
             rows = engine.run(ids)
             if run.successes is not None:  # stop exactly at the N-th success, whatever the batch
@@ -336,7 +343,9 @@ def collect(run: RunConfig, out: Path, backend: str, batch: int, quiet: bool) ->
         print(f"\n{'object':20s} {'size':6s} {'attempts':>8s} {'successes':>9s} {'rate':>6s}")
         for i, (kind, size) in enumerate(streams):
             a, s = int(state.attempts[i]), int(state.successes[i])
-            print(f"{kind:20s} {size:6s} {a:8d} {s:9d} {s / max(a, 1):6.1%}")
+            short = run.successes is not None and s < run.successes
+            print(f"{kind:20s} {size:6s} {a:8d} {s:9d} {s / max(a, 1):6.1%}"
+                  + ("  (gave up at --max-attempts)" if short else ""))
         print(f"data set: {out / FILE_NAME} (goal per kind and size: {goal} "
               f"{'attempts' if run.attempts is not None else 'successes'})")
 

@@ -94,13 +94,20 @@ def test_successes_goal_stops_at_the_nth_success(tmp_path, monkeypatch):
     monkeypatch.setattr(collect, "GraspEngine", FakeEngine)
     monkeypatch.setattr(collect, "_model_xml", lambda *a: "<mujoco/>")
     for batch in (4, 7):
-        run = collect.RunConfig(streams=(("sphere", "large"),), attempts=None, successes=3, n_objects=10,
-                                seed=0, grasp=collect.GraspConfig())
+        run = collect.RunConfig(streams=(("sphere", "large"),), attempts=None, successes=3, max_attempts=300,
+                                n_objects=10, seed=0, grasp=collect.GraspConfig())
         out = tmp_path / f"b{batch}"
         collect._prepare_dir(out, run, overwrite=False)
         collect.collect(run, out, "native", batch, quiet=True)
         with mogx.dataset.open(out) as ds:
             assert ds["success"].sum() == 3 and ds["success"][-1] and len(ds) == 13
+    # a kind that never succeeds stops at max_attempts instead of running forever
+    run = collect.RunConfig(streams=(("sphere", "large"),), attempts=None, successes=30, max_attempts=20,
+                            n_objects=10, seed=0, grasp=collect.GraspConfig())
+    collect._prepare_dir(tmp_path / "cap", run, overwrite=False)
+    collect.collect(run, tmp_path / "cap", "native", 7, quiet=True)
+    with mogx.dataset.open(tmp_path / "cap") as ds:
+        assert len(ds) == 20 and ds["success"].sum() == 4
 
 
 @pytest.mark.parametrize("args,message", [
@@ -112,6 +119,7 @@ def test_successes_goal_stops_at_the_nth_success(tmp_path, monkeypatch):
     (["--successes", "-3"], "--successes must be a positive integer"),
     (["--batch", "100000000"], "use a smaller --batch"),
     (["--seed", "-1"], "--seed must be a non-negative integer"),
+    (["--successes", "3", "--max-attempts", "0"], "--max-attempts must be a positive integer"),
 ])
 def test_bad_input_exits_2_with_a_message(args, message, tmp_path):
     result = _collect(*args, "--out", str(tmp_path / "x"), check=False)
