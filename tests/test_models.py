@@ -205,6 +205,7 @@ def test_sloped_floor_gathers_the_pile():
         heights.append((z.max(), np.median(r)))
     (flat_top, flat_r), (bowl_top, bowl_r) = heights
     assert bowl_r < flat_r  # objects gather towards the centre
+    assert bowl_top > flat_top + 0.01  # into a deeper pile (measured: 72 mm against 54 mm)
 
 
 def test_cli_render_and_export(tmp_path):
