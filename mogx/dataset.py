@@ -5,6 +5,7 @@
     ds["held_count"]               # a whole column (numpy)
     rows = ds.select(object="sphere", size="large")
     ds.row(rows[0])                # one grasp as a dict
+    ds.join("runs/demo/report/labels.h5")   # mogx.analyze's labels, aligned to the rows
 """
 
 import json
@@ -67,6 +68,26 @@ class Dataset:
         for field in self.fields:
             value = self._file[field][int(i)]
             out[field] = value.decode() if isinstance(value, bytes) else value
+        return out
+
+    def join(self, path) -> dict:
+        """Columns of another file keyed by grasp_id (mogx.analyze's labels.h5), aligned to this
+        data set's rows; rows the file lacks get -1, 0 or "" (see the returned "joined" mask)."""
+        with h5py.File(path, "r") as other:
+            ids = other["grasp_id"][()]
+            at = {int(g): i for i, g in enumerate(ids)}
+            where = np.array([at.get(int(g), -1) for g in self["grasp_id"]])
+            joined = where >= 0
+            out = {"joined": joined}
+            for field in other:
+                if field == "grasp_id" or not isinstance(other[field], h5py.Dataset):
+                    continue
+                values = other[field][()]
+                values = values.astype(str) if values.dtype.kind == "S" else values
+                fill = "" if values.dtype.kind == "U" else -1 if values.dtype.kind == "i" else 0
+                column = np.full((len(self),) + values.shape[1:], fill, dtype=values.dtype)
+                column[joined] = values[where[joined]]
+                out[field] = column
         return out
 
     def model_xml(self, kind: str, size: str) -> str:

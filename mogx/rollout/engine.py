@@ -88,7 +88,11 @@ class GraspEngine:
 
     # --- running ------------------------------------------------------------------------
     def run(self, grasp_ids, on_done=None) -> dict:
-        """Runs the grasps and returns per-grasp columns (docs/dataset.md), in the order given."""
+        """Runs the grasps and returns per-grasp columns (docs/dataset.md), in the order given.
+
+        on_done(record, data), if given, is called as each grasp ends, with its
+        outcome and its final MjData (None if it diverged), valid only during the call.
+        """
         grasp_ids = np.asarray(grasp_ids, dtype=np.int64)
         if grasp_ids.ndim != 1 or len(grasp_ids) == 0 or (grasp_ids < 0).any():
             raise ValueError("grasp_ids must be a non-empty 1-D array of non-negative integers")
@@ -109,12 +113,15 @@ class GraspEngine:
             out[field] = np.stack([np.asarray(r[field]) for r in records])
         return out
 
-    def replay(self, grasp_id: int) -> dict:
-        """Re-simulates one grasp alone on native and returns its row.
+    def replay(self, grasp_id: int, with_data: bool = False):
+        """Re-simulates one grasp alone on native and returns its row (and its final MjData).
 
         mujoco.batch is bit-identical to one MjData per simulation at any thread
         count, so this reproduces the grasp as any batch on native ran it.
         """
         engine = copy.copy(self)  # shares the compiled model and the piles
         engine.backend, engine.batch_size, engine.nthread, engine._mjx = "native", 1, 1, None
-        return {k: v[0] for k, v in engine.run([grasp_id]).items()}
+        final = []
+        keep = lambda record, data: final.append(None if data is None else copy.copy(data))
+        row = {k: v[0] for k, v in engine.run([grasp_id], on_done=keep).items()}
+        return (row, final[0]) if with_data else row

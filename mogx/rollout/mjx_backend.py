@@ -97,5 +97,5 @@ class MjxRunner:
                     record.update(evaluate(model, data, layout, config))
                 records.append(record)
                 if on_done is not None:
-                    on_done(record)
+                    on_done(record, None if bad[i] else data)
         return records

@@ -76,6 +76,7 @@ def run(engine, planned, batch_size: int, nthread: int = 0, on_done=None) -> lis
             g = grasp_of_slot[slot]
             record = dict(diverged=bool(bad[slot]), joint_angles=joints_before[slot].copy(), n_ticks=int(tick[slot]),
                           finger_target_final=target[slot].copy())
+            data = None
             if bad[slot]:
                 record.update(engine.empty_outcome())
             else:
@@ -85,7 +86,7 @@ def run(engine, planned, batch_size: int, nthread: int = 0, on_done=None) -> lis
             records[g] = record
             grasp_of_slot[slot] = -1
             if on_done is not None:
-                on_done(record)
+                on_done(record, data)
             if next_grasp < n:
                 start(slot)
     return records

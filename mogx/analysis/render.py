@@ -1,0 +1,38 @@
+"""Rendered examples: grasps of a data set replayed on native and drawn offscreen (OSMesa without a GPU)."""
+
+import dataclasses
+import json
+
+import numpy as np
+
+from mogx.models import barrett_constants as bh
+from mogx.models.render import look_at, render_rgb
+from mogx.models.scene import SceneConfig
+from mogx.rollout.config import GraspConfig
+from mogx.rollout.engine import GraspEngine
+
+
+@dataclasses.dataclass
+class Replayer:
+    """One GraspEngine per object kind and size of a data set, built on first use."""
+    config: dict  # the data set's run config (Dataset.config)
+    engines: dict = dataclasses.field(default_factory=dict)
+
+    def engine(self, kind: str, size: str) -> GraspEngine:
+        if (kind, size) not in self.engines:
+            grasp = GraspConfig.from_json(json.dumps(self.config["grasp"]))
+            scene = SceneConfig(kind, size, int(self.config["n_objects"]))
+            self.engines[kind, size] = GraspEngine(scene, grasp, seed=int(self.config["seed"]), backend="native")
+        return self.engines[kind, size]
+
+    def render(self, kind: str, size: str, grasp_id: int, held_mask, width: int = 400, height: int = 300):
+        """(image of the hand after the hold, whether the replay held the same objects)."""
+        engine = self.engine(kind, size)
+        row, data = engine.replay(int(grasp_id), with_data=True)
+        same = bool(np.array_equal(row["held_mask"], held_mask))
+        if data is None:  # diverged on replay: nothing to draw
+            return np.zeros((height, width, 3), np.uint8), same
+        # the fingers hang below the palm after the lift: look at them from the side, slightly below
+        fingers = data.xpos[engine.model.body(bh.PALM_BODY).id] - [0.0, 0.0, 0.09]
+        camera = look_at(fingers, distance_m=0.32, azimuth_deg=120.0, elevation_deg=8.0)
+        return render_rgb(engine.model, data, width, height, camera=camera), same

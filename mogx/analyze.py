@@ -1,0 +1,235 @@
+"""`python -m mogx.analyze DIR`: from a mogx data set to candidate types, the paper's 12 types and a report.
+
+    python -m mogx.analyze runs/demo                    # writes runs/demo/report/index.html
+    python -m mogx.analyze runs/paper --method hdbscan --render 4 --out report_paper
+
+Writes to REPORT_DIR: labels.h5 (per successful grasp: cluster id, type counts,
+label; join it with `mogx.dataset.open(DIR).join(REPORT_DIR / "labels.h5")`),
+the plots (PNG), rendered example grasps per type and per cluster, summary.json
+and index.html. docs/types.md gives the labelling rules.
+"""
+
+import argparse
+import html
+import json
+import os
+import sys
+from collections import Counter
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from mogx import dataset as mogx_dataset
+from mogx.analysis import cluster as clustering
+from mogx.analysis import plots
+from mogx.analysis.features import feature_matrix, feature_names, grasp_records
+from mogx.analysis.types import (PAPER_BARRETT_TYPES, PAPER_NAMES, SHAPE_TYPES, TYPES, UNLABELLED, label_all,
+                                 label_name, primary_type)
+
+LABELS_FILE = "labels.h5"
+LABELS_SCHEMA = "mogx-labels/1"
+MAX_HELD_BIN = 6  # the held-count plot's last bin is "6 or more"
+
+
+class UsageError(Exception):
+    """Bad input, reported with exit status 2."""
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m mogx.analyze", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("dir", help="a data set directory (or its grasps.h5) written by mogx.collect")
+    p.add_argument("--out", help="report directory (default DIR/report)")
+    p.add_argument("--method", default="kmeans", help=f"clustering: {', '.join(clustering.METHODS)} (default kmeans)")
+    p.add_argument("--k", type=int, help="clusters for kmeans/agglomerative (default: best silhouette in 2-12)")
+    p.add_argument("--render", type=int, default=3, help="rendered examples per type and per cluster (0: none)")
+    p.add_argument("--seed", type=int, default=0, help="clustering seed")
+    return p
+
+
+def open_dataset(path) -> mogx_dataset.Dataset:
+    try:
+        return mogx_dataset.open(path)
+    except (FileNotFoundError, ValueError) as error:
+        raise UsageError(str(error)) from None
+
+
+def stream_table(ds) -> tuple[list[str], np.ndarray, np.ndarray, np.ndarray]:
+    """Per kind and size: names, attempts, successes, held-count histogram (0 .. MAX_HELD_BIN+)."""
+    objects, sizes = ds["object"], ds["size"]
+    success, held = ds["success"], np.minimum(ds["held_count"], MAX_HELD_BIN)
+    streams = list(dict.fromkeys(f"{o} {s}" for o, s in zip(objects, sizes)))
+    name = np.char.add(np.char.add(objects.astype(str), " "), sizes.astype(str))
+    attempts = np.array([(name == s).sum() for s in streams])
+    successes = np.array([success[name == s].sum() for s in streams])
+    hist = np.array([np.bincount(held[name == s], minlength=MAX_HELD_BIN + 1) for s in streams])
+    return streams, attempts, successes, hist
+
+
+def write_labels(path: Path, records: dict, counts: np.ndarray, result: clustering.Clustering, source: Path) -> None:
+    """labels.h5: plain arrays and JSON attributes, written to a temp name and renamed."""
+    tmp = path.with_name(path.name + f".tmp{os.getpid()}")
+    with h5py.File(tmp, "w") as f:
+        f.attrs.update(schema=LABELS_SCHEMA, types=json.dumps(TYPES), method=result.method, k=result.k,
+                       seed=result.seed, stability_ari=result.stability_ari, source=str(source))
+        f["grasp_id"] = records["grasp_id"]
+        f["cluster"] = result.labels.astype(np.int32)
+        f["type_counts"] = counts.astype(np.uint8)
+        f["label"] = np.array([label_name(c) for c in counts], dtype="S160")
+        f["primary_type"] = np.array([primary_type(c) for c in counts], dtype="S32")
+    os.replace(tmp, path)
+
+
+def render_examples(ds, records, features, groups: dict, n: int, out: Path, name: str):
+    """A grid: for each named group of rows, its n most typical grasps, replayed and drawn."""
+    from mogx.analysis.render import Replayer
+
+    replayer, images, captions, mismatches = Replayer(ds.config), [], [], 0
+    for members in groups.values():
+        row_images, row_captions = [], []
+        for i in clustering.typical(features, members, n):
+            image, same = replayer.render(records["object"][i], records["size"][i], records["grasp_id"][i],
+                                          records["held_mask"][i])
+            mismatches += not same
+            row_images.append(image)
+            row_captions.append(f"{records['object'][i]} {records['size'][i]} #{records['grasp_id'][i]} "
+                                f"held {records['held_count'][i]}")
+        images.append(row_images)
+        captions.append(row_captions)
+    plots.image_grid(images, list(groups), out / name, captions)
+    return mismatches
+
+
+def paper_comparison(type_grasps: dict, n_success: int) -> list[dict]:
+    rows = []
+    for t in TYPES:
+        n = type_grasps.get(t, 0)
+        paper = t in PAPER_BARRETT_TYPES
+        verdict = ("agrees: found" if n and paper else "agrees: not found" if not n and not paper
+                   else "found, though the paper's Barrett did not show it" if n else "not found, though the paper saw it")
+        rows.append(dict(type=t, name=PAPER_NAMES[t], paper_barrett=paper, grasps=n,
+                         share=n / max(n_success, 1), verdict=verdict))
+    return rows
+
+
+def analyze(data_dir, out: Path | None = None, method: str = "kmeans", k: int | None = None, render: int = 3,
+            seed: int = 0, log=print) -> dict:
+    ds = open_dataset(data_dir)
+    out = Path(out) if out is not None else ds.path.parent / "report"
+    if method not in clustering.METHODS:
+        raise UsageError(f"unknown --method {method!r}; valid methods: {', '.join(clustering.METHODS)}")
+    if render < 0:
+        raise UsageError(f"--render must be 0 or more, got {render}")
+    if len(ds) == 0:
+        raise UsageError(f"{ds.path} holds no grasps yet")
+    rows = np.flatnonzero(ds["success"] & ~ds["diverged"])
+    if len(rows) < clustering.MIN_GRASPS:
+        raise UsageError(f"{ds.path} holds {len(rows)} successful grasps; clustering needs at least "
+                         f"{clustering.MIN_GRASPS}: collect more (python -m mogx.collect --attempts N)")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise UsageError(f"cannot write to --out {out}: {error.strerror}") from None
+    log(f"{len(rows)} successful grasps of {len(ds)} attempts")
+    records = grasp_records(ds, rows)
+    features = feature_matrix(records)
+    counts = label_all(records)
+    try:
+        result = clustering.cluster(features, method, k, seed)
+    except ValueError as error:
+        raise UsageError(str(error)) from None
+    log(f"{method}: {result.k} clusters, stability (ARI over refits) {result.stability_ari:.2f}")
+    write_labels(out / LABELS_FILE, records, counts, result, ds.path)
+
+    streams, attempts, successes, hist = stream_table(ds)
+    name = np.char.add(np.char.add(records["object"], " "), records["size"])
+    has = counts > 0
+    type_share = np.array([has[name == s].mean(0) if (name == s).any() else np.zeros(len(TYPES)) for s in streams])
+    labels = [label_name(c) for c in counts]
+    combos = Counter(labels).most_common(20)
+    primary = [primary_type(c) for c in counts]
+    type_grasps = {t: int(has[:, j].sum()) for j, t in enumerate(TYPES)}
+    mean_held = {t: float(records["held_count"][has[:, j]].mean()) for j, t in enumerate(TYPES) if has[:, j].any()}
+    cluster_ids = sorted(set(result.labels.tolist()))
+    present = [t for t in TYPES if type_grasps[t]] + [UNLABELLED]
+    table = np.array([[int(((result.labels == c) & (has[:, TYPES.index(t)] if t != UNLABELLED else ~has.any(1))).sum())
+                       for t in present] for c in cluster_ids])
+    xy = clustering.embed_2d(features)
+
+    figures = {
+        "Success rate and objects held": plots.success_and_held(streams, attempts, successes, hist,
+                                                                out / "success_held.png"),
+        "Types and combinations": plots.type_frequencies(streams, type_share, combos, out / "types.png"),
+        "Feature embedding": plots.embedding(xy, result.labels, primary, out / "embedding.png"),
+        "Clusters against types": plots.contingency(table, cluster_ids, present, out / "contingency.png"),
+        "Taxonomy": plots.taxonomy_tree(type_grasps, mean_held, out / "taxonomy.png"),
+    }
+    mismatches = 0
+    if render:
+        log(f"rendering up to {render} grasps per type and per cluster (replayed on native)")
+        by_type = {PAPER_NAMES[t]: np.flatnonzero(has[:, j]) for j, t in enumerate(TYPES)}
+        by_type["unlabelled"] = np.flatnonzero(~has.any(1))
+        by_cluster = {(f"cluster {c}" if c >= 0 else "noise"): np.flatnonzero(result.labels == c) for c in cluster_ids}
+        mismatches += render_examples(ds, records, features, by_type, render, out, "grid_types.png")
+        mismatches += render_examples(ds, records, features, by_cluster, render, out, "grid_clusters.png")
+        figures["Typical grasps per type"] = out / "grid_types.png"
+        figures["Typical grasps per cluster"] = out / "grid_clusters.png"
+
+    summary = dict(dataset=str(ds.path), attempts=int(len(ds)), successes=int(len(rows)),
+                   streams=[dict(stream=s, attempts=int(a), successes=int(n), held_hist=h.tolist())
+                            for s, a, n, h in zip(streams, attempts, successes, hist)],
+                   clustering=dict(method=method, k=result.k, k_silhouette=result.k_scores,
+                                   stability_ari=result.stability_ari, seed=seed),
+                   types=type_grasps, combinations=dict(combos), unlabelled=int((~has.any(1)).sum()),
+                   paper=paper_comparison(type_grasps, len(rows)), replay_mismatches=mismatches,
+                   features=feature_names())
+    (out / "summary.json").write_text(json.dumps(summary, indent=1))
+    (out / "index.html").write_text(_html(summary, figures, out))
+    ds.close()
+    log(f"report: {out / 'index.html'}")
+    return summary
+
+
+def _html(summary: dict, figures: dict, out: Path) -> str:
+    e = html.escape
+    rows = "".join(f"<tr><td>{e(s['stream'])}</td><td>{s['attempts']}</td><td>{s['successes']}</td>"
+                   f"<td>{s['successes'] / max(s['attempts'], 1):.1%}</td><td>{e(str(s['held_hist']))}</td></tr>"
+                   for s in summary["streams"])
+    paper = "".join(f"<tr><td>{e(p['name'])}</td><td>{'yes' if p['paper_barrett'] else 'N/A'}</td>"
+                    f"<td>{p['grasps']}</td><td>{p['share']:.1%}</td><td>{e(p['verdict'])}</td></tr>"
+                    for p in summary["paper"])
+    combos = "".join(f"<tr><td>{e(c)}</td><td>{n}</td></tr>" for c, n in summary["combinations"].items())
+    c = summary["clustering"]
+    found = sum(1 for p in summary["paper"] if p["grasps"])
+    pictures = "".join(f"<h3>{e(title)}</h3><img src='{e(os.path.relpath(path, out))}' style='max-width:100%'>"
+                       for title, path in figures.items())
+    return f"""<!doctype html><html><head><meta charset="utf-8"><title>mogx report</title>
+<style>body{{font-family:sans-serif;max-width:1200px;margin:auto}} td,th{{padding:2px 8px;border-bottom:1px solid #ddd}}</style>
+</head><body><h1>mogx report</h1>
+<p>Data set <code>{e(summary['dataset'])}</code>: {summary['attempts']} attempts, {summary['successes']} successes
+(two or more objects held). Types by the rules of docs/types.md; {summary['unlabelled']} successes fit no rule
+(unlabelled). Clustering: {e(c['method'])}, {c['k']} clusters, stability {c['stability_ari']:.2f}
+(mean adjusted Rand index over refits on 90 % subsamples). Replays that did not reproduce the held set:
+{summary['replay_mismatches']}.</p>
+<h2>Per kind and size</h2><table><tr><th>object</th><th>attempts</th><th>successes</th><th>rate</th>
+<th>held 0, 1, ... 6+</th></tr>{rows}</table>
+<h2>Against the paper</h2><p>The paper's simulated and real Barrett hand showed 8 of the 12 types (no inverse basket,
+max, finger-finger clip or multi-finger pinch). Here {found} of the 12 appear.</p>
+<table><tr><th>type</th><th>paper, Barrett</th><th>grasps</th><th>share of successes</th><th></th></tr>{paper}</table>
+<h2>Labels and combinations</h2><table><tr><th>label</th><th>grasps</th></tr>{combos}</table>
+<h2>Figures</h2>{pictures}</body></html>"""
+
+
+def main(argv=None) -> int:
+    parser = _parser()
+    args = parser.parse_args(argv)
+    try:
+        analyze(args.dir, args.out and Path(args.out), args.method, args.k, args.render, args.seed)
+    except UsageError as error:
+        parser.error(str(error))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
