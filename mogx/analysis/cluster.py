@@ -41,7 +41,7 @@ def _fit(method: str, x: np.ndarray, k: int | None, seed: int) -> np.ndarray:
         return KMeans(n_clusters=k, n_init=10, random_state=seed).fit_predict(x)
     if method == "agglomerative":
         return AgglomerativeClustering(n_clusters=k, linkage="ward").fit_predict(x)
-    return HDBSCAN(min_cluster_size=max(MIN_GRASPS, len(x) // 50)).fit_predict(x)
+    return HDBSCAN(min_cluster_size=max(MIN_GRASPS, len(x) // 50), copy=True).fit_predict(x)
 
 
 def choose_k(method: str, x: np.ndarray, seed: int) -> tuple[int, dict]:

@@ -1,0 +1,277 @@
+"""Analysis: the type labeller on hand-built grasps, clustering, the report and the notebooks."""
+
+import json
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import matplotlib.image
+import mujoco
+import numpy as np
+import pytest
+from scipy.optimize import minimize
+from sklearn.datasets import make_blobs
+from sklearn.metrics import adjusted_rand_score
+
+import mogx.dataset
+from mogx.analysis import cluster as clustering
+from mogx.analysis.features import feature_matrix, feature_names, grasp_records, part_touch
+from mogx.analysis.types import (PAPER_BARRETT_TYPES, TYPES, Thresholds, finger_angle_rad, label_grasp,
+                                 label_name)
+from mogx.models import barrett_constants as bh
+from mogx.models.scene import SceneConfig, compile_scene
+from mogx.rollout.config import GraspConfig
+from mogx.rollout.evaluate import PART_NAMES, evaluate
+from mogx.rollout.scene_state import SceneLayout, set_hand_pose
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENE = SceneConfig("sphere", "large", n_objects=3)  # 32 mm spheres
+RADIUS_M = 0.016
+
+
+# --- hand-built grasps: set the joints, place spheres against chosen links, evaluate, label ----------
+@pytest.fixture(scope="module")
+def hand():
+    model = compile_scene(SCENE)
+    layout = SceneLayout.of(model, SCENE, GraspConfig().preshape_rad)
+    geoms = [int(np.flatnonzero(model.geom_bodyid == b)[0]) for b in layout.object_bodies]
+    return model, layout, geoms
+
+
+def _posed(hand, spread_rad, flex_rad):
+    model, layout, _ = hand
+    data = mujoco.MjData(model)
+    set_hand_pose(layout, data.qpos, 0.0, 0.0, 0.5, 0.0, spread_rad, np.asarray(flex_rad, float))
+    objects = data.qpos[layout.object_qpos].reshape(-1, 7)
+    objects[:] = [(0.6 + 0.1 * i, 0.6, 0.02, 1, 0, 0, 0) for i in range(len(objects))]  # parked outside the bin
+    data.qpos[layout.object_qpos] = objects.ravel()
+    mujoco.mj_kinematics(model, data)
+    return data
+
+
+def _place(hand, data, i, targets, start, depth_m=0.001):
+    """Moves sphere i to where it overlaps each target geom by depth_m (as near as the geometry allows)."""
+    model, layout, geoms = hand
+    adr = layout.object_qpos.start + 7 * i
+
+    def cost(p):
+        data.qpos[adr: adr + 3] = p
+        mujoco.mj_kinematics(model, data)
+        return sum((mujoco.mj_geomDistance(model, data, geoms[i], g, 0.2, None) + depth_m) ** 2 for g in targets)
+
+    best = minimize(cost, np.asarray(start, float), method="Nelder-Mead",
+                    options=dict(xatol=1e-7, fatol=1e-14, maxiter=4000))
+    cost(best.x)
+
+
+def _palmar_start(hand, data, geom_name):
+    model = hand[0]
+    g = model.geom(geom_name).id
+    return data.geom_xpos[g] + data.geom_xmat[g].reshape(3, 3)[:, 1] * (bh.PROXIMAL_HALF_THICK_M + RADIUS_M)
+
+
+def _evaluate(hand, data):
+    model, layout, _ = hand
+    mujoco.mj_forward(model, data)
+    result = evaluate(model, data, layout, GraspConfig())
+    touch = part_touch(result["contact_parts"])
+    parts = [sorted(PART_NAMES[j] for j in np.flatnonzero(t) if PART_NAMES[j] != "other") for t in touch]
+    counts = label_grasp(result["held_mask"], result["held_contacts"], result["contact_parts"],
+                         data.qpos[layout.hand_qpos], data.qpos[layout.motor_qpos])
+    return result, parts, label_name(counts)
+
+
+def _geom(hand, name):
+    return hand[0].geom(name).id
+
+
+def _site(hand, data, name):
+    return data.site_xpos[hand[0].site(name).id].copy()
+
+
+def test_two_spheres_between_the_sides_of_f1_and_f2_are_multiple_scissors(hand):
+    data = _posed(hand, 0.0, [0.6, 0.6, 0.0])
+    for i, link in enumerate(("proximal", "distal")):
+        a, b = _geom(hand, f"bh_f1_{link}_geom"), _geom(hand, f"bh_f2_{link}_geom")
+        _place(hand, data, i, [a, b], (data.geom_xpos[a] + data.geom_xpos[b]) / 2)
+    result, parts, label = _evaluate(hand, data)
+    assert result["held_count"] == 2 and parts[:2] == [["f1_side", "f2_side"]] * 2
+    assert label == "multiple abduction_clip"
+
+
+def test_a_sphere_pressed_on_the_palm_by_f3_is_a_finger_palm_clip(hand):
+    data = _posed(hand, 0.0, [0.0, 0.0, 1.6])
+    palm, f3 = _geom(hand, "bh_palm_geom"), _geom(hand, "bh_f3_proximal_geom")
+    _place(hand, data, 0, [palm, f3], (data.geom_xpos[f3] + data.xpos[hand[0].body(bh.PALM_BODY).id]) / 2)
+    result, parts, label = _evaluate(hand, data)
+    assert parts[0] == ["f3_proximal", "palm"] and label == "finger_palm_clip"
+
+
+def test_scissors_and_a_finger_palm_clip_in_one_grasp_are_a_combination(hand):
+    data = _posed(hand, 0.0, [0.6, 0.6, 1.6])
+    a, b = _geom(hand, "bh_f1_proximal_geom"), _geom(hand, "bh_f2_proximal_geom")
+    _place(hand, data, 0, [a, b], (data.geom_xpos[a] + data.geom_xpos[b]) / 2)
+    palm, f3 = _geom(hand, "bh_palm_geom"), _geom(hand, "bh_f3_proximal_geom")
+    _place(hand, data, 1, [palm, f3], (data.geom_xpos[f3] + data.xpos[hand[0].body(bh.PALM_BODY).id]) / 2)
+    result, parts, label = _evaluate(hand, data)
+    assert result["success"] and parts[:2] == [["f1_side", "f2_side"], ["f3_proximal", "palm"]]
+    assert label == "abduction_clip & finger_palm_clip"
+
+
+def test_a_chain_of_two_spheres_between_the_tips_of_f1_and_f3_is_a_fingertip_pinch(hand):
+    data = _posed(hand, 0.0, [1.25, 0.0, 1.25])
+    tip1, tip3 = _site(hand, data, "bh_f1_tip"), _site(hand, data, "bh_f3_tip")
+    _place(hand, data, 0, [_geom(hand, "bh_f1_distal_geom")], tip1 + 0.3 * (tip3 - tip1))
+    _place(hand, data, 1, [_geom(hand, "bh_f3_distal_geom"), hand[2][0]], tip1 + 0.7 * (tip3 - tip1))
+    result, parts, label = _evaluate(hand, data)
+    assert parts[:2] == [["f1_tip"], ["f3_tip"]] and result["held_contacts"][0, 1]
+    assert label == "fingertip_fingertip_pinch"
+
+
+@pytest.mark.parametrize("flex_rad, expected", [(2.0, "cup"), (1.2, "tracks")])
+def test_spheres_resting_on_two_fingers_on_one_side_are_a_cup_or_tracks(hand, flex_rad, expected):
+    # spread 2.4 rad: F1 and F3 close the same way (no opposable thumb); curled far, a cup; a little, tracks
+    data = _posed(hand, 2.4, [flex_rad] * 3)
+    for i, k in ((0, 1), (1, 3)):
+        name = f"bh_f{k}_proximal_geom"
+        _place(hand, data, i, [_geom(hand, name)], _palmar_start(hand, data, name))
+    result, parts, label = _evaluate(hand, data)
+    assert result["held_count"] == 2 and parts[0][0].startswith("f1_") and parts[1][0].startswith("f3_")
+    assert label == expected
+
+
+def test_spheres_each_on_one_opposed_finger_fit_no_rule(hand):
+    # the commonest simulated success: each object in the curl of one finger; the paper names no such type
+    data = _posed(hand, 0.0, [1.2, 0.0, 1.2])
+    for i, k in ((0, 1), (1, 3)):
+        name = f"bh_f{k}_proximal_geom"
+        _place(hand, data, i, [_geom(hand, name)], _palmar_start(hand, data, name))
+    result, parts, label = _evaluate(hand, data)
+    assert result["success"] and parts[:2] == [["f1_proximal"], ["f3_proximal"]]
+    assert label == "unlabelled"
+
+
+def test_closing_directions_match_the_hand_model(hand):
+    """finger_angle_rad against the model: each fingertip's direction from its proximal axis, in the palm plane."""
+    model = hand[0]
+    for spread in (0.0, 0.4, 1.0, np.pi / 2, 2.4, np.pi):
+        data = _posed(hand, spread, [1.0, 1.0, 1.0])
+        palm_rot = data.xmat[model.body(bh.PALM_BODY).id].reshape(3, 3)
+        direction = []
+        for k in bh.FINGERS:
+            v = palm_rot.T @ (_site(hand, data, f"bh_f{k}_tip") - data.xpos[model.body(f"bh_f{k}_proximal").id])
+            direction.append(v[:2] / np.linalg.norm(v[:2]))
+        for a, b in ((1, 2), (1, 3), (2, 3)):
+            measured = np.arccos(np.clip(direction[a - 1] @ direction[b - 1], -1, 1))
+            assert finger_angle_rad(spread, a, b) == pytest.approx(measured, abs=1e-6)
+
+
+def test_max_needs_opposition_at_full_spread_which_the_barrett_cannot_give():
+    t = Thresholds()
+    for spread in np.linspace(*bh.SPREAD_RANGE_RAD, 721):
+        opposed = any(finger_angle_rad(spread, a, b) >= t.opposed_from_rad for a, b in ((1, 2), (1, 3), (2, 3)))
+        assert not (opposed and spread >= t.fully_abducted_from_rad)
+    assert "max" not in PAPER_BARRETT_TYPES and len(PAPER_BARRETT_TYPES) == 8
+
+
+# --- clustering ---------------------------------------------------------------------------------
+@pytest.mark.parametrize("method", clustering.METHODS)
+def test_clustering_recovers_planted_clusters(method):
+    x, truth = make_blobs(n_samples=240, centers=4, n_features=6, cluster_std=0.6, random_state=3)
+    result = clustering.cluster(x, method, seed=0)
+    assert adjusted_rand_score(truth, result.labels) > 0.95
+    assert result.k == 4 and result.stability_ari > 0.9
+
+
+@pytest.mark.parametrize("method", clustering.METHODS)
+def test_clustering_is_deterministic_for_a_seed(method):
+    x, _ = make_blobs(n_samples=120, centers=3, n_features=5, cluster_std=2.5, random_state=1)
+    a, b = clustering.cluster(x, method, seed=5), clustering.cluster(x, method, seed=5)
+    np.testing.assert_array_equal(a.labels, b.labels)
+    assert a.stability_ari == b.stability_ari
+
+
+def test_clustering_refuses_bad_input():
+    x = np.zeros((20, 3))
+    with pytest.raises(ValueError, match="valid methods: kmeans, agglomerative, hdbscan"):
+        clustering.cluster(x, "dbscan")
+    with pytest.raises(ValueError, match="too few"):
+        clustering.cluster(x[:3])
+    with pytest.raises(ValueError, match="k must be in"):
+        clustering.cluster(x, k=40)
+
+
+# --- the report on a tiny real data set ------------------------------------------------------------
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    """24 default grasps on large spheres: seed 0 gives 7 successes (enough to cluster)."""
+    out = tmp_path_factory.mktemp("tiny")
+    subprocess.run([sys.executable, "-m", "mogx.collect", "--objects", "sphere", "--sizes", "large",
+                    "--attempts", "24", "--seed", "0", "--quiet", "--out", str(out)], check=True)
+    return out
+
+
+def test_features_have_documented_names_and_are_finite(tiny):
+    ds = mogx.dataset.open(tiny)
+    records = grasp_records(ds, np.flatnonzero(ds["success"]))
+    features = feature_matrix(records)
+    assert features.shape == (int(ds["success"].sum()), len(feature_names())) and np.isfinite(features).all()
+    docs = (ROOT / "docs" / "types.md").read_text()
+    for name in feature_names():  # docs/types.md documents each, finger k as "fk"
+        assert f"`{re.sub(r'f[123]_', 'fk_', name)}`" in docs, name
+
+
+def test_analyze_writes_every_artefact(tiny, tmp_path):
+    report = tmp_path / "report"
+    subprocess.run([sys.executable, "-m", "mogx.analyze", str(tiny), "--out", str(report), "--render", "1"],
+                   check=True, capture_output=True)
+    for name in ("labels.h5", "summary.json", "index.html", "success_held.png", "types.png", "embedding.png",
+                 "contingency.png", "taxonomy.png", "grid_types.png", "grid_clusters.png"):
+        assert (report / name).stat().st_size > 0, name
+    for png in report.glob("*.png"):
+        image = matplotlib.image.imread(png)[..., :3]
+        assert image.std() > 0.01, f"{png.name} is blank"
+    ds = mogx.dataset.open(tiny)
+    labels = ds.join(report / "labels.h5")
+    assert (labels["joined"] == ds["success"]).all()  # every success labelled, nothing else
+    joined = labels["joined"]
+    assert [label_name(c) for c in labels["type_counts"][joined]] == labels["label"][joined].tolist()
+    assert (labels["cluster"][joined] >= -1).all() and (labels["cluster"][~joined] == -1).all()
+    assert "against the paper" in (report / "index.html").read_text().lower()
+    summary = json.loads((report / "summary.json").read_text())
+    assert summary["replay_mismatches"] == 0 and summary["successes"] == int(ds["success"].sum())
+
+
+@pytest.mark.parametrize("args, message", [
+    (["/no/such/dir"], "no mogx data set"),
+    (["TINY", "--method", "spectral"], "valid methods: kmeans, agglomerative, hdbscan"),
+    (["TINY", "--render", "-1"], "--render must be 0 or more"),
+])
+def test_analyze_bad_input_exits_2(tiny, args, message):
+    args = [str(tiny) if a == "TINY" else a for a in args]
+    result = subprocess.run([sys.executable, "-m", "mogx.analyze", *args], capture_output=True, text=True)
+    assert result.returncode == 2 and message in result.stderr
+
+
+def test_analyze_refuses_a_foreign_file_and_too_few_successes(tmp_path, tiny):
+    foreign = tmp_path / "x.h5"
+    foreign.write_bytes(b"not hdf5")
+    result = subprocess.run([sys.executable, "-m", "mogx.analyze", str(foreign)], capture_output=True, text=True)
+    assert result.returncode == 2 and "not an HDF5 file" in result.stderr
+    few = tmp_path / "few"
+    subprocess.run([sys.executable, "-m", "mogx.collect", "--objects", "sphere", "--sizes", "large", "--attempts",
+                    "1", "--n-objects", "6", "--quiet", "--out", str(few)], check=True)
+    result = subprocess.run([sys.executable, "-m", "mogx.analyze", str(few)], capture_output=True, text=True)
+    assert result.returncode == 2 and "clustering needs at least" in result.stderr
+
+
+@pytest.mark.parametrize("notebook", sorted(p.name for p in (ROOT / "experiments").glob("*.ipynb")))
+def test_notebooks_run_top_to_bottom(tiny, notebook, monkeypatch):
+    import nbclient
+    import nbformat
+
+    monkeypatch.setenv("MOGX_DATASET", str(tiny))
+    nb = nbformat.read(ROOT / "experiments" / notebook, as_version=4)
+    nbclient.NotebookClient(nb, timeout=600, kernel_name="python3",
+                            resources={"metadata": {"path": str(ROOT / "experiments")}}).execute()
