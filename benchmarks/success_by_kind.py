@@ -37,10 +37,12 @@ def main():
             counts = np.bincount(rows["held_count"], minlength=6)
             entry = {"grasps": args.grasps, "success_rate": float(rows["success"].mean()),
                      "held_count_histogram": counts.tolist(), "diverged": int(rows["diverged"].sum()),
+                     "grasps_throwing_out": int((rows["thrown_count"] > 0).sum()),
+                     "objects_thrown_out": int(rows["thrown_count"].sum()),
                      "grasps_per_s": args.grasps / seconds}
             table[f"{kind}/{size}"] = entry
             print(f"{kind:20s} {size:6s} success {entry['success_rate']:6.1%}  held 0..: {counts.tolist()}  "
-                  f"diverged {entry['diverged']}  {entry['grasps_per_s']:.2f} grasps/s", flush=True)
+                  f"diverged {entry['diverged']}  thrown out {entry['objects_thrown_out']}  {entry['grasps_per_s']:.2f} grasps/s", flush=True)
             (out / "success_by_kind.json").write_text(json.dumps(table, indent=1))
 
 

@@ -131,7 +131,12 @@ def _hand_built(engine, object_positions, object_velocity=None, hand_z=0.45):
 
 def test_objects_left_in_the_bin_are_not_held(engine):
     result = _hand_built(engine, {})
-    assert result["held_count"] == 0 and not result["success"]
+    assert result["held_count"] == 0 and not result["success"] and result["thrown_count"] == 0
+
+
+def test_objects_on_the_floor_outside_the_bin_are_thrown_out(engine):
+    result = _hand_built(engine, {0: (0.25, 0.0, 0.017), 1: (-0.1, -0.3, 0.017)})
+    assert result["thrown_count"] == 2 and result["held_count"] == 0
 
 
 def test_objects_against_the_palm_are_held_with_palm_contact(engine):

@@ -81,7 +81,7 @@ class GraspEngine:
 
     def empty_outcome(self) -> dict:
         n = self.layout.n_objects
-        return dict(held_mask=np.zeros(n, bool), held_count=0, success=False,
+        return dict(held_mask=np.zeros(n, bool), held_count=0, success=False, thrown_count=0,
                     joint_angles_lifted=np.full(8, np.nan), strain_gauge=np.full(3, np.nan),
                     tactile=np.full(96, np.nan), contact_parts=np.zeros(n, np.uint16),
                     held_contacts=np.zeros((n, n), bool), held_pose_palm=np.full((n, 7), np.nan))

@@ -1,5 +1,8 @@
 """What a finished grasp holds, and how: from one MjData after the hold (numpy).
 
+An object is thrown out when, not held, its centre is outside the bin's inner
+square (on the floor around the bin, or on a wall's top).
+
 An object is held when, after the hold, its centre is above the bin's rim by
 `held_margin_m`, within `held_radius_m` of the palm, and it moves with the hand
 (relative speed under HELD_SPEED_M_S), so a falling object is not counted.
@@ -83,6 +86,7 @@ def evaluate(model: mujoco.MjModel, data: mujoco.MjData, layout: SceneLayout, co
             if obj is not None and int(geom) in hand_parts:
                 kind, k = hand_parts[int(geom)]
                 contact_parts[obj] |= np.uint16(1 << _contact_bit(model, data, c, int(geom), kind, k))
+    thrown_out = ~held & (np.abs(pos[:, :2]) > layout.bin_half_inner_m).any(1)
     held_touching = touching & held[:, None] & held[None, :]
     # a held object's pose in the palm frame (bh_palm: origin at the wrist plane, z towards the fingers)
     palm_quat = np.zeros(4)
@@ -97,7 +101,7 @@ def evaluate(model: mujoco.MjModel, data: mujoco.MjData, layout: SceneLayout, co
     strain = data.sensordata[layout.strain_adr][:, 2]  # about the distal joint axis (site z)
     held_count = int(held.sum())
     return dict(
-        held_mask=held, held_count=held_count, success=held_count >= 2,
+        held_mask=held, held_count=held_count, success=held_count >= 2, thrown_count=int(thrown_out.sum()),
         joint_angles_lifted=data.qpos[layout.hand_qpos].copy(),
         strain_gauge=strain.copy(), tactile=data.sensordata[layout.tactile_adr].copy(),
         contact_parts=np.where(held, contact_parts, 0).astype(np.uint16),

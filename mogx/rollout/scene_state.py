@@ -30,6 +30,7 @@ class SceneLayout:
     strain_adr: np.ndarray  # (3, 3) torque sensor components
     palm_body: int
     rim_z: float
+    bin_half_inner_m: float
     tip_below_wrist_m: float  # wrist height above the lowest fingertip at the preshape
 
     @classmethod
@@ -57,6 +58,7 @@ class SceneLayout:
             strain_adr=np.array([[sensor(n) + i for i in range(3)] for n in bh.STRAIN_SENSORS]),
             palm_body=model.body(bh.PALM_BODY).id,
             rim_z=config.bin.wall_height_m,
+            bin_half_inner_m=config.bin.inner_m / 2,
             tip_below_wrist_m=0.0,
         )
         return dataclasses.replace(layout, tip_below_wrist_m=_tip_below_wrist(model, layout, preshape_rad))
