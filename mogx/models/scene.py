@@ -195,8 +195,9 @@ def objects_in_bin(model: mujoco.MjModel, qpos: np.ndarray, bin_config: BinConfi
     return (np.abs(pos[:, 0]) < half) & (np.abs(pos[:, 1]) < half) & (pos[:, 2] > -0.001) & (pos[:, 2] < bin_config.wall_height_m + 0.1)
 
 
-def cache_dir() -> Path:
-    return Path(os.environ.get("MOGX_CACHE", Path.home() / ".cache" / "mogx")) / "piles"
+def cache_dir(name: str = "piles") -> Path:
+    """$MOGX_CACHE/name (default ~/.cache/mogx/name): settled piles, compiled MJX programs."""
+    return Path(os.environ.get("MOGX_CACHE", Path.home() / ".cache" / "mogx")) / name
 
 
 def model_hash(model: mujoco.MjModel) -> str:

@@ -15,6 +15,7 @@ import numpy as np
 from jax.sharding import Mesh, NamedSharding, PartitionSpec
 from mujoco import mjx
 
+from mogx.models.scene import cache_dir
 from mogx.rollout import policy
 from mogx.rollout.evaluate import evaluate
 
@@ -24,8 +25,17 @@ def _diverged(d) -> jax.Array:
     return bad(d.qpos) | bad(d.qvel) | bad(d.qacc)
 
 
+def use_compilation_cache() -> None:
+    """A persistent JAX compilation cache in $MOGX_CACHE/jax, unless one is configured:
+    a scene configuration compiles once per machine, not once per process."""
+    if jax.config.jax_compilation_cache_dir is None:
+        jax.config.update("jax_compilation_cache_dir", str(cache_dir("jax")))
+        jax.config.update("jax_persistent_cache_min_compile_time_secs", 1.0)
+
+
 class MjxRunner:
     def __init__(self, engine):
+        use_compilation_cache()
         self.engine = engine
         layout, config = engine.layout, engine.config
         self.mx = mjx.put_model(engine.model)

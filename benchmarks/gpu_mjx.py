@@ -1,0 +1,81 @@
+"""MJX on an accelerator: grasps/s for 1k to 16k scenes at once, beside `native` on the same machine's CPU.
+
+    python benchmarks/gpu_mjx.py                     # on a GPU machine: the whole table
+    python benchmarks/gpu_mjx.py --batches 4 --n-objects 5 --native-grasps 4 --allow-cpu   # a smoke test
+
+For each batch size: compile time (first call, persistent cache in $MOGX_CACHE/jax)
+and the median of --repeats timed calls of that many grasps. Then `native` on
+all CPU threads of this machine on --native-grasps grasps. The goal for a GPU
+machine is 20 x the 2-core machine's native figure (benchmarks/README.md).
+Writes benchmarks/results/gpu_mjx.json.
+"""
+
+import argparse
+import json
+import os
+import statistics
+import time
+from pathlib import Path
+
+import jax
+import numpy as np
+
+from mogx.models.scene import SceneConfig
+from mogx.rollout.config import GraspConfig
+from mogx.rollout.engine import GraspEngine
+
+TWO_CORE_NATIVE_GRASPS_PER_S = 1.20  # benchmarks/README.md, rollout_throughput.py on the 2-core machine
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--kind", default="sphere")
+    parser.add_argument("--size", default="large")
+    parser.add_argument("--n-objects", type=int, default=40)
+    parser.add_argument("--batches", default="1024,2048,4096,8192,16384")
+    parser.add_argument("--repeats", type=int, default=2)
+    parser.add_argument("--native-grasps", type=int, default=128)
+    parser.add_argument("--allow-cpu", action="store_true", help="run even where JAX sees no accelerator")
+    args = parser.parse_args()
+    device = jax.devices()[0]
+    if device.platform == "cpu" and not args.allow_cpu:
+        parser.error("JAX sees no GPU or TPU (devices: cpu); pass --allow-cpu for a smoke test")
+    scene = SceneConfig(args.kind, args.size, args.n_objects)
+    result = {"device": str(device), "devices": len(jax.devices()), "cpu_threads": os.cpu_count(),
+              "scene": f"{args.kind} {args.size} x{args.n_objects}", "mjx": []}
+    for batch in map(int, args.batches.split(",")):
+        engine = GraspEngine(scene, GraspConfig(), seed=0, backend="mjx", batch_size=batch)
+        ids = np.arange(batch)
+        start = time.perf_counter()
+        rows = engine.run(ids)
+        first = time.perf_counter() - start
+        times = []
+        for _ in range(args.repeats):
+            start = time.perf_counter()
+            engine.run(ids)
+            times.append(time.perf_counter() - start)
+        steps = batch * engine._mjx.n_ticks * engine.config.substeps
+        entry = dict(batch=batch, first_call_s=first, median_s=statistics.median(times),
+                     grasps_per_s=batch / statistics.median(times), steps_per_s=steps / statistics.median(times),
+                     success_rate=float(rows["success"].mean()), diverged=int(rows["diverged"].sum()))
+        result["mjx"].append(entry)
+        print(f"mjx batch {batch:6d}: first call {first:6.1f} s, {entry['grasps_per_s']:8.1f} grasps/s, "
+              f"success {entry['success_rate']:.1%}, diverged {entry['diverged']}", flush=True)
+    native = GraspEngine(scene, GraspConfig(), seed=0, backend="native", batch_size=min(args.native_grasps, 256))
+    native.run(np.arange(1))
+    start = time.perf_counter()
+    native.run(np.arange(args.native_grasps))
+    result["native_grasps_per_s"] = args.native_grasps / (time.perf_counter() - start)
+    best = max(e["grasps_per_s"] for e in result["mjx"])
+    result["best_mjx_over_native_here"] = best / result["native_grasps_per_s"]
+    result["best_mjx_over_two_core_native"] = best / TWO_CORE_NATIVE_GRASPS_PER_S
+    print(f"native on {os.cpu_count()} CPU threads: {result['native_grasps_per_s']:.2f} grasps/s")
+    print(f"best mjx / native here: {result['best_mjx_over_native_here']:.2f}; "
+          f"/ the 2-core machine's native: {result['best_mjx_over_two_core_native']:.1f} (goal 20)")
+    out = Path(__file__).parent / "results"
+    out.mkdir(exist_ok=True)
+    (out / "gpu_mjx.json").write_text(json.dumps(result, indent=1))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,93 @@
+"""Physics levers: grasps/s against outcome, the same grasp ids under each setting, side by side in one run.
+
+    python benchmarks/physics_levers.py [--grasps 64] [--kind sphere --size large] [--levers baseline,sleep,...]
+
+Each lever changes one thing from the defaults (solver iterations, timestep,
+MuJoCo's sleeping of bodies at rest, ...). For each: grasps/s, success rate,
+mean held count, and the paired change in outcome against the baseline on the
+same ids (grasps whose success flipped), so a speed-up that shifts the physics
+shows. Writes benchmarks/results/physics_levers.json.
+"""
+
+import argparse
+import dataclasses
+import json
+import time
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from mogx.models.scene import SceneConfig
+from mogx.rollout.config import GraspConfig
+from mogx.rollout.engine import GraspEngine
+
+
+def _opt(**fields):
+    def apply(model):
+        for name, value in fields.items():
+            setattr(model.opt, name, value)
+    return apply
+
+
+def _sleep(model):
+    model.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_SLEEP
+
+
+# name -> (GraspConfig changes, model change)
+LEVERS = {
+    "baseline": ({}, None),
+    "iterations_20": ({}, _opt(iterations=20, ls_iterations=20)),
+    "tolerance_1e-6": ({}, _opt(tolerance=1e-6)),
+    "sleep": ({}, _sleep),
+    "timestep_4ms": ({"timestep_s": 0.004}, None),
+    "timestep_4ms_iterations_20": ({"timestep_s": 0.004}, _opt(iterations=20, ls_iterations=20)),
+}
+
+
+def run_lever(name, scene, ids, batch):
+    config_changes, model_change = LEVERS[name]
+    engine = GraspEngine(scene, dataclasses.replace(GraspConfig(), **config_changes), seed=0, backend="native",
+                         batch_size=batch)
+    if model_change is not None:
+        model_change(engine.model)
+    start = time.perf_counter()
+    rows = engine.run(ids)
+    seconds = time.perf_counter() - start
+    steps = int(rows["n_ticks"].sum()) * engine.config.substeps
+    return rows, seconds, steps
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--grasps", type=int, default=64)
+    parser.add_argument("--kind", default="sphere")
+    parser.add_argument("--size", default="large")
+    parser.add_argument("--batch", type=int, default=64)
+    parser.add_argument("--levers", default=",".join(LEVERS))
+    args = parser.parse_args()
+    scene = SceneConfig(args.kind, args.size)
+    ids = np.arange(args.grasps)
+    table, base = {}, None
+    for name in args.levers.split(","):
+        if name not in LEVERS:
+            parser.error(f"unknown lever {name!r}; valid levers: {', '.join(LEVERS)}")
+        rows, seconds, steps = run_lever(name, scene, ids, args.batch)
+        base = rows if base is None else base
+        flipped = int((rows["success"] != base["success"]).sum())
+        entry = dict(grasps_per_s=args.grasps / seconds, physics_steps_per_s=steps / seconds,
+            success_rate=float(rows["success"].mean()), mean_held=float(rows["held_count"].mean()),
+            held_hist=np.bincount(rows["held_count"], minlength=6).tolist(), diverged=int(rows["diverged"].sum()),
+            thrown_out=int(rows["thrown_count"].sum()), success_flipped_vs_first=flipped, seconds=seconds)
+        table[name] = entry
+        print(f"{name:28s} {entry['grasps_per_s']:5.2f} grasps/s  success {entry['success_rate']:6.1%}  "
+              f"mean held {entry['mean_held']:.2f}  held {entry['held_hist']}  flipped {flipped}/{args.grasps}  "
+              f"diverged {entry['diverged']}", flush=True)
+    out = Path(__file__).parent / "results"
+    out.mkdir(exist_ok=True)
+    (out / "physics_levers.json").write_text(json.dumps(dict(kind=args.kind, size=args.size, grasps=args.grasps,
+                                                             batch=args.batch, levers=table), indent=1))
+
+
+if __name__ == "__main__":
+    main()
