@@ -66,8 +66,8 @@ class RayShards:
     """
 
     def __init__(self, address: str, backend: str, batch: int, shard: int, quiet: bool):
-        ray = import_ray()
         check_address(address)
+        ray = import_ray()
         self._ray, self.batch, self.chunk, self.nthread = ray, batch, shard, 1
         self._owner = not ray.is_initialized()  # a caller's own ray.init is left as it is
         if self._owner:

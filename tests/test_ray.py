@@ -1,0 +1,275 @@
+"""Collection in shards: out of order and resumed (in process), and on a local Ray cluster of two CPUs:
+the rows of a single process, a killed worker's shard run again, --successes cut at the N-th, no Ray installed."""
+
+import importlib.util
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+import mogx.collect as collect
+import mogx.dataset
+
+from test_collect import TINY, _assert_same_rows, _collect, _rows  # its tiny config, run the same way
+
+ENV = {**os.environ, "JAX_PLATFORMS": "cpu"}
+needs_ray = pytest.mark.skipif(importlib.util.find_spec("ray") is None, reason="the ray extra: pip install 'mogx[ray]'")
+
+
+# --- shards out of order, a driver that dies: in process, on a stand-in engine -------------------
+def _stand_in_shard(engines, spec, ids):
+    """A shard's rows without simulating: the grasps whose id ends in 2 or 7 succeed."""
+    success = ids % 5 == 2
+    return {"grasp_id": ids, "success": success, "held_count": np.where(success, 2, 0)}
+
+
+class Died(Exception):
+    pass
+
+
+class Scrambled(collect.LocalShards):
+    """Several shards in flight, finished in a random order, as on a cluster; optionally dies after some."""
+
+    window = 4
+
+    def __init__(self, order_seed: int, chunk: int, die_after: int | None = None):
+        super().__init__("native", batch=chunk)
+        self.rng, self.die_after = np.random.default_rng(order_seed), die_after
+
+    def next_done(self, handles):
+        if self.die_after is not None:
+            if self.die_after == 0:
+                raise Died()
+            self.die_after -= 1
+        return super().next_done([handles[self.rng.integers(len(handles))]])
+
+
+@pytest.fixture
+def fake(monkeypatch):
+    monkeypatch.setattr(collect, "run_shard", _stand_in_shard)
+    monkeypatch.setattr(collect, "_model_xml", lambda *a: "<mujoco/>")
+
+
+def _run(tmp_path, name, goal: dict, shards=None, batch=3):
+    run = collect.RunConfig(streams=(("sphere", "large"), ("cone", "small")), attempts=goal.get("attempts"),
+                            successes=goal.get("successes"), max_attempts=goal.get("max_attempts"),
+                            n_objects=10, seed=0, grasp=collect.GraspConfig())
+    out = tmp_path / name
+    collect._prepare_dir(out, run, overwrite=False)
+    collect.collect(run, out, "native", batch, quiet=True, shards=shards)
+    return out
+
+
+def _rows_in_part_files(out) -> int:
+    import h5py
+
+    total = 0
+    for path in (out / "parts").iterdir():
+        with h5py.File(path, "r") as part:
+            total += part["grasp_id"].shape[0]
+    return total
+
+
+# the stand-in's 2nd success is id 7: a --successes 2 stream ends inside a shard of 3 (6, 7, 8)
+GOALS = [dict(attempts=7), dict(successes=2, max_attempts=300), dict(successes=30, max_attempts=9)]
+
+
+@pytest.mark.parametrize("goal", GOALS, ids=["attempts", "successes", "max-attempts"])
+def test_shards_out_of_order_give_the_in_order_rows(fake, tmp_path, goal):
+    in_order = _rows(_run(tmp_path, "in_order", goal))
+    for seed in range(2):
+        out = _run(tmp_path, f"scrambled{seed}", goal, Scrambled(seed, chunk=3))
+        _assert_same_rows(in_order, _rows(out))
+        with mogx.dataset.open(out) as ds:
+            ids = ds["grasp_id"]
+        assert len(np.unique(ids)) == len(ids)
+        assert _rows_in_part_files(out) == len(ids)  # nothing past a --successes goal is left on disk
+    if goal.get("successes") == 2:
+        assert len(in_order["grasp_id"]) == 2 * 8 and in_order["success"].sum() == 4
+
+
+@pytest.mark.parametrize("goal", GOALS[:2], ids=["attempts", "successes"])
+def test_driver_that_dies_resumes_to_the_same_rows(fake, tmp_path, goal):
+    in_order = _rows(_run(tmp_path, "in_order", goal))
+    for die_after in (2, 5):
+        with pytest.raises(Died):
+            _run(tmp_path, f"d{die_after}", goal, Scrambled(die_after, chunk=2, die_after=die_after))
+        with mogx.dataset.open(tmp_path / f"d{die_after}") as ds:  # the shards finished so far are kept
+            assert 0 < len(ds) <= die_after * 2
+        out = _run(tmp_path, f"d{die_after}", goal, Scrambled(die_after + 1, chunk=3))  # another shard size
+        _assert_same_rows(in_order, _rows(out))
+
+
+def test_a_crash_before_a_save_resumes_to_the_same_rows(fake, tmp_path, monkeypatch):
+    """The driver dies before the first save, or before the save that cuts a stream at its goal."""
+    goal = dict(successes=2, max_attempts=300)
+    in_order = _rows(_run(tmp_path, "in_order", goal))
+    save = collect.RunState.save
+    # the cut leaves ids 6 and 7 of the shard 6, 7, 8: the first save that lists a part of 2 applies it
+    crash_if = {"first": lambda parts: True, "cut": lambda parts: any(p.count == 2 for p in parts)}
+    for name, crash in crash_if.items():
+        def failing_save(self, parts):
+            if crash(parts):
+                raise Died()
+            save(self, parts)
+
+        monkeypatch.setattr(collect.RunState, "save", failing_save)
+        with pytest.raises(Died):
+            _run(tmp_path, name, goal, Scrambled(0, chunk=3))
+        monkeypatch.setattr(collect.RunState, "save", save)
+        _assert_same_rows(in_order, _rows(_run(tmp_path, name, goal, Scrambled(1, chunk=3))))
+
+
+# --- bad input, no Ray installed ----------------------------------------------------------------
+def _main_exit(capsys, *args) -> tuple[int, str]:
+    with pytest.raises(SystemExit) as exit_info:
+        collect.main([*TINY, "--attempts", "2", *args])
+    return exit_info.value.code, capsys.readouterr().err
+
+
+def test_without_ray_installed_ray_says_how_to_install_it(monkeypatch, capsys, tmp_path):
+    monkeypatch.setitem(sys.modules, "ray", None)  # `import ray` raises ImportError, as where it is missing
+    code, err = _main_exit(capsys, "--ray", "local", "--out", str(tmp_path / "x"))
+    assert code == 2 and "pip install 'mogx[ray]'" in err
+    assert not (tmp_path / "x" / "grasps.h5").exists()
+
+
+def _closed_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.mark.parametrize("args,message", [
+    (["--ray", "nowhere"], "--ray 'nowhere' is not a Ray address; valid: local"),
+    (["--ray", "host:99999"], "valid: local (start Ray on this machine), auto (join the running cluster) or HOST:PORT"),
+    (["--ray", "local", "--shard", "0"], "--shard must be a positive integer, got 0"),
+    (["--shard", "8"], "--shard 8 applies only with --ray"),
+    pytest.param(["--ray", "127.0.0.1:{closed}"], "no Ray cluster answers there", marks=needs_ray),
+])
+def test_bad_ray_input_exits_2_with_a_message(args, message, capsys, tmp_path):
+    args = [a.format(closed=_closed_port()) for a in args]
+    code, err = _main_exit(capsys, *args, "--out", str(tmp_path / "x"))
+    assert code == 2 and message in err, err
+    assert not (tmp_path / "x" / "grasps.h5").exists()
+
+
+@needs_ray
+def test_an_address_nothing_answers_at_exits_2_from_the_command_line(tmp_path):
+    result = _collect("--attempts", "2", "--ray", f"127.0.0.1:{_closed_port()}", "--out", str(tmp_path), check=False)
+    assert result.returncode == 2 and "no Ray cluster answers there" in result.stderr, result.stderr
+
+
+# --- on a Ray cluster ---------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def cluster():
+    """A Ray head on loopback with two CPU workers, for the module; stopped by its own process id."""
+    pytest.importorskip("ray")
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    ray_cli = os.path.join(os.path.dirname(sys.executable), "ray")
+    head = subprocess.Popen([ray_cli, "start", "--head", "--block", "--node-ip-address", "127.0.0.1",
+                             "--port", str(port), "--num-cpus", "2", "--include-dashboard", "false",
+                             "--disable-usage-stats"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True, env=ENV, start_new_session=True)
+    log = []
+    for line in head.stdout:
+        log.append(line)
+        if "Ray runtime started" in line:
+            break
+    else:
+        head.wait()
+        pytest.fail("ray start failed:\n" + "".join(log))
+    try:
+        yield f"127.0.0.1:{port}", head.pid
+    finally:
+        head.terminate()  # `ray start --block` stops the processes it started
+        head.wait(timeout=60)
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    out = tmp_path_factory.mktemp("ref")
+    _collect("--attempts", "12", "--batch", "4", "--out", str(out))
+    return out
+
+
+def test_ray_collection_gives_the_single_process_rows(cluster, reference, tmp_path):
+    address, _ = cluster
+    _collect("--attempts", "12", "--ray", address, "--shard", "3", "--out", str(tmp_path))
+    _assert_same_rows(_rows(reference), _rows(tmp_path))
+    with mogx.dataset.open(tmp_path) as ds:
+        assert ds.attrs["backend"] == "native" and "ray cluster" in ds.attrs["device"]
+    assert len(list((tmp_path / "parts").glob("*.h5"))) == 4  # a part a shard
+
+
+def _shard_workers(head_pid: int) -> list:
+    import psutil
+
+    workers = []
+    for process in psutil.Process(head_pid).children(recursive=True):
+        try:
+            if process.cmdline()[:1] == ["ray::shard_task"]:
+                workers.append(process)
+        except psutil.Error:
+            pass
+    return workers
+
+
+def test_worker_killed_mid_shard_is_retried_without_losing_or_doubling_a_grasp(cluster, reference, tmp_path):
+    address, head_pid = cluster
+    cmd = [sys.executable, "-m", "mogx.collect", *TINY, "--attempts", "12", "--ray", address, "--shard", "3",
+           "--out", str(tmp_path)]
+    driver = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=ENV)
+    deadline, killed = time.time() + 120, None
+    while killed is None and time.time() < deadline and driver.poll() is None:
+        workers = _shard_workers(head_pid)
+        if workers:
+            time.sleep(1.0)  # into the shard: its engine built, grasps simulating
+            if workers[0] in _shard_workers(head_pid):
+                workers[0].send_signal(signal.SIGKILL)
+                killed = workers[0].pid
+        time.sleep(0.05)
+    _, err = driver.communicate(timeout=300)
+    assert killed is not None, "no worker was seen running a shard"
+    assert driver.returncode == 0, err
+    rows = _rows(tmp_path)
+    assert len(np.unique(rows["grasp_id"])) == len(rows["grasp_id"]) == 12
+    _assert_same_rows(_rows(reference), rows)
+
+
+def test_driver_killed_then_run_again_keeps_the_finished_shards(cluster, reference, tmp_path):
+    address, _ = cluster
+    args = [*TINY, "--attempts", "12", "--ray", address, "--shard", "3", "--out", str(tmp_path)]
+    driver = subprocess.Popen([sys.executable, "-m", "mogx.collect", *args], stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL, env=ENV)
+    deadline = time.time() + 120
+    while time.time() < deadline and not (tmp_path / "state" / "1").exists():
+        time.sleep(0.05)  # kill it once the first shard is committed (orbax's step 1), the others still running
+    driver.send_signal(signal.SIGKILL)
+    driver.wait()
+    with mogx.dataset.open(tmp_path) as ds:
+        assert 0 < len(ds) < 12
+    first = min((tmp_path / "parts").glob("*.h5"), key=lambda p: p.stat().st_mtime_ns)
+    written = first.stat().st_mtime_ns
+    _collect("--attempts", "12", "--ray", address, "--shard", "3", "--out", str(tmp_path))
+    _assert_same_rows(_rows(reference), _rows(tmp_path))
+    assert first.stat().st_mtime_ns == written  # kept, not run again
+
+
+@needs_ray
+def test_successes_goal_on_ray_local_stops_at_the_nth_success_as_one_process(tmp_path):
+    """Seed 1's first success is its second grasp; shards of one grasp run ahead of it on two CPUs."""
+    goal = ["--seed", "1", "--successes", "1", "--max-attempts", "8"]
+    _collect(*goal, "--batch", "4", "--out", str(tmp_path / "one"))
+    _collect(*goal, "--ray", "local", "--shard", "1", "--out", str(tmp_path / "ray"))
+    one, ray = _rows(tmp_path / "one"), _rows(tmp_path / "ray")
+    assert len(one["grasp_id"]) == 2 and one["success"].sum() == 1 and one["success"][-1]
+    _assert_same_rows(one, ray)
+    assert len(list((tmp_path / "ray" / "parts").glob("*.h5"))) == 2  # the speculative shards are gone
