@@ -2,10 +2,10 @@
 
     python benchmarks/mjx_compile.py [--n-objects 40] [--batch 8]
 
-Each measurement is a fresh process: the first engine.run (trace, compile or
-load from the cache, run) minus a second identical call (run only). The JAX
-cache lives in a temporary directory that the first process fills and the
-second reads. Writes benchmarks/results/mjx_compile.json.
+Each measurement is a fresh process that traces and compiles the grasp rollout
+of one batch (jit(...).lower(...).compile(): the persistent cache is filled or
+read, nothing runs). The JAX cache lives in a temporary directory that the
+first process fills and the second reads. Writes benchmarks/results/mjx_compile.json.
 """
 
 import argparse
@@ -17,17 +17,16 @@ import tempfile
 from pathlib import Path
 
 CHILD = """
-import json, sys, time
+import json, sys
 import numpy as np
 from mogx.models.scene import SceneConfig
 from mogx.rollout.config import GraspConfig
 from mogx.rollout.engine import GraspEngine
+from mogx.rollout.mjx_backend import MjxRunner
 kind, size, n, batch = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
 engine = GraspEngine(SceneConfig(kind, size, n), GraspConfig(), seed=0, backend="mjx", batch_size=batch)
-ids = np.arange(batch)
-t0 = time.perf_counter(); engine.run(ids); first = time.perf_counter() - t0
-t0 = time.perf_counter(); engine.run(ids); second = time.perf_counter() - t0
-print(json.dumps(dict(first_call_s=first, run_s=second, compile_s=first - second)))
+runner = MjxRunner(engine)
+print(json.dumps(dict(compile_s=runner.compile_seconds(engine.plan(np.arange(batch)), batch))))
 """
 
 
@@ -46,8 +45,7 @@ def main():
             out = subprocess.run([sys.executable, "-c", CHILD, args.kind, args.size, str(args.n_objects),
                                   str(args.batch)], env=env, check=True, capture_output=True, text=True)
             result[run] = json.loads(out.stdout.strip().splitlines()[-1])
-            print(f"{run}: compile {result[run]['compile_s']:.1f} s (first call {result[run]['first_call_s']:.1f} s,"
-                  f" run {result[run]['run_s']:.1f} s)", flush=True)
+            print(f"{run}: compile {result[run]['compile_s']:.1f} s", flush=True)
     path = Path(__file__).parent / "results"
     path.mkdir(exist_ok=True)
     (path / "mjx_compile.json").write_text(json.dumps(result, indent=1))

@@ -170,3 +170,31 @@ def test_dataset_open_refuses_foreign_files(tmp_path):
         mogx.dataset.open(tmp_path / "future.h5")
     with pytest.raises(FileNotFoundError):
         mogx.dataset.open(tmp_path / "none")
+
+
+def test_a_full_disk_stops_with_a_message_and_keeps_what_was_written(reference, tmp_path, monkeypatch, capsys):
+    import errno
+
+    from mogx import collect
+
+    write, calls = collect.Store._write, []
+
+    def write_until_the_disk_fills(store, part, rows):
+        calls.append(part)
+        if len(calls) == 2:  # the second part: a half-written temp file, then ENOSPC
+            path = store._path(part)
+            path.with_name(path.name + f".tmp{os.getpid()}").write_bytes(b"\0" * 100)
+            raise OSError(errno.ENOSPC, "No space left on device")
+        write(store, part, rows)
+
+    monkeypatch.setattr(collect.Store, "_write", write_until_the_disk_fills)
+    monkeypatch.setenv("JAX_PLATFORMS", "cpu")
+    args = [*TINY, "--attempts", "12", "--batch", "4", "--out", str(tmp_path)]
+    assert collect.main(args) == 1
+    assert "No space left on device" in capsys.readouterr().err
+    with mogx.dataset.open(tmp_path) as ds:  # the first part is there, whole
+        assert len(ds) == 4
+    monkeypatch.setattr(collect.Store, "_write", write)  # space again: the same command resumes
+    assert collect.main(args) == 0
+    _assert_same_rows(_rows(reference), _rows(tmp_path))
+    assert not list(tmp_path.glob("parts/*.tmp*"))

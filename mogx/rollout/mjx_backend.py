@@ -8,6 +8,8 @@ on `native`, after an mj_forward in MuJoCo C. Batches are sharded over all JAX
 devices where there are several.
 """
 
+import time
+
 import jax
 import jax.numpy as jp
 import mujoco
@@ -70,27 +72,42 @@ class MjxRunner:
         (d, target, before, bad), _ = jax.lax.scan(tick, init, jp.arange(self.n_ticks))
         return d, target, before, bad
 
+    def _width(self, batch_size: int, n: int) -> int:
+        n_dev = len(jax.devices())
+        return -(-min(batch_size, n) // n_dev) * n_dev  # a multiple of the device count
+
+    def _batch_args(self, planned, idx: np.ndarray) -> tuple:
+        """The rollout's inputs for the grasps at idx (indices into the planned arrays)."""
+        keys, plan, schedule = planned
+        states = [self.engine.initial_state(int(g), plan, schedule) for g in idx]
+        qpos0 = jp.asarray(np.stack([s[0] for s in states]), self.d0.qpos.dtype)
+        ctrl0 = jp.asarray(np.stack([s[1] for s in states]), self.d0.ctrl.dtype)
+        d = jax.vmap(lambda q, c: self.d0.replace(qpos=q, ctrl=c))(qpos0, ctrl0)
+        args = (d, jp.asarray(keys[idx]), policy.GraspPlan(**{f: v[idx] for f, v in plan.items()}),
+                policy.Schedule(**{f: v[idx] for f, v in schedule.items()}))
+        return jax.device_put(args, self.sharding) if self.sharding is not None else args
+
+    def compile_seconds(self, planned, batch_size: int) -> float:
+        """Traces and compiles (or loads from the persistent cache) the rollout for this batch; runs nothing."""
+        width = self._width(batch_size, len(planned[0]))
+        args = self._batch_args(planned, np.zeros(width, np.int64))
+        start = time.perf_counter()
+        self._rollout.lower(self.mx, *args).compile()
+        return time.perf_counter() - start
+
     def run(self, planned, batch_size: int, on_done=None) -> list[dict]:
         """Runs the planned grasps (engine.plan's keys, plan, schedule); one record each, in order."""
         engine = self.engine
         model, layout, config = engine.model, engine.layout, engine.config
         keys, plan, schedule = planned
         n = len(keys)
-        n_dev = len(jax.devices())
-        width = -(-min(batch_size, n) // n_dev) * n_dev  # a multiple of the device count
+        width = self._width(batch_size, n)
         records = []
         data = mujoco.MjData(model)
         for start in range(0, n, width):
             real = np.arange(start, min(start + width, n))
             idx = np.concatenate([real, np.full(width - len(real), real[-1])])  # pad: one compiled shape
-            states = [engine.initial_state(int(g), plan, schedule) for g in idx]
-            qpos0 = jp.asarray(np.stack([s[0] for s in states]), self.d0.qpos.dtype)
-            ctrl0 = jp.asarray(np.stack([s[1] for s in states]), self.d0.ctrl.dtype)
-            d = jax.vmap(lambda q, c: self.d0.replace(qpos=q, ctrl=c))(qpos0, ctrl0)
-            args = (d, jp.asarray(keys[idx]), policy.GraspPlan(**{f: v[idx] for f, v in plan.items()}),
-                    policy.Schedule(**{f: v[idx] for f, v in schedule.items()}))
-            if self.sharding is not None:
-                args = jax.device_put(args, self.sharding)
+            args = self._batch_args(planned, idx)
             final, target, before, bad = self._rollout(self.mx, *args)
             target = np.asarray(target, np.float64)
             qpos, qvel, ctrl = (np.asarray(a, np.float64) for a in (final.qpos, final.qvel, final.ctrl))
