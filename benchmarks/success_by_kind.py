@@ -44,6 +44,14 @@ def main():
             print(f"{kind:20s} {size:6s} success {entry['success_rate']:6.1%}  held 0..: {counts.tolist()}  "
                   f"diverged {entry['diverged']}  thrown out {entry['objects_thrown_out']}  {entry['grasps_per_s']:.2f} grasps/s", flush=True)
             (out / "success_by_kind.json").write_text(json.dumps(table, indent=1))
+    # the paper preset's projection: 1,191 successes per kind and size at the measured rates
+    goal = 1191
+    hours = {k: goal / (e["success_rate"] * e["grasps_per_s"]) / 3600 if e["success_rate"] else float("inf")
+             for k, e in table.items()}
+    never = [k for k, h in hours.items() if h == float("inf")]
+    print(f"projected time for {goal} successes each: {sum(h for h in hours.values() if h < float('inf')):.1f} h "
+          f"for the {len(hours) - len(never)} kinds and sizes with any success; never for {len(never)}: "
+          f"{', '.join(never)}")
 
 
 if __name__ == "__main__":
