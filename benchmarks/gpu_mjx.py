@@ -11,15 +11,14 @@ Writes benchmarks/results/gpu_mjx.json.
 """
 
 import argparse
-import json
 import os
 import statistics
 import time
-from pathlib import Path
 
 import jax
 import numpy as np
 
+from _common import add_scene_args, save
 from mogx.models.scene import SceneConfig
 from mogx.rollout.config import GraspConfig
 from mogx.rollout.engine import GraspEngine
@@ -29,9 +28,7 @@ TWO_CORE_NATIVE_GRASPS_PER_S = 1.20  # benchmarks/README.md, rollout_throughput.
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--kind", default="sphere")
-    parser.add_argument("--size", default="large")
-    parser.add_argument("--n-objects", type=int, default=40)
+    add_scene_args(parser)
     parser.add_argument("--batches", default="1024,2048,4096,8192,16384")
     parser.add_argument("--repeats", type=int, default=2)
     parser.add_argument("--native-grasps", type=int, default=128)
@@ -72,9 +69,7 @@ def main():
     print(f"native on {os.cpu_count()} CPU threads: {result['native_grasps_per_s']:.2f} grasps/s")
     print(f"best mjx / native here: {result['best_mjx_over_native_here']:.2f}; "
           f"/ the 2-core machine's native: {result['best_mjx_over_two_core_native']:.1f} (goal 20)")
-    out = Path(__file__).parent / "results"
-    out.mkdir(exist_ok=True)
-    (out / "gpu_mjx.json").write_text(json.dumps(result, indent=1))
+    save("gpu_mjx", result, show=False)
 
 
 if __name__ == "__main__":

@@ -14,7 +14,8 @@ import os
 import subprocess
 import sys
 import tempfile
-from pathlib import Path
+
+from _common import add_scene_args, save
 
 CHILD = """
 import json, sys
@@ -32,9 +33,7 @@ print(json.dumps(dict(compile_s=runner.compile_seconds(engine.plan(np.arange(bat
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--kind", default="sphere")
-    parser.add_argument("--size", default="large")
-    parser.add_argument("--n-objects", type=int, default=40)
+    add_scene_args(parser)
     parser.add_argument("--batch", type=int, default=8)
     args = parser.parse_args()
     result = {"machine": f"{os.cpu_count()} CPU threads", "scene": f"{args.kind} {args.size} x{args.n_objects}",
@@ -46,9 +45,7 @@ def main():
                                   str(args.batch)], env=env, check=True, capture_output=True, text=True)
             result[run] = json.loads(out.stdout.strip().splitlines()[-1])
             print(f"{run}: compile {result[run]['compile_s']:.1f} s", flush=True)
-    path = Path(__file__).parent / "results"
-    path.mkdir(exist_ok=True)
-    (path / "mjx_compile.json").write_text(json.dumps(result, indent=1))
+    save("mjx_compile", result, show=False)
 
 
 if __name__ == "__main__":

@@ -11,10 +11,8 @@ less). Writes benchmarks/results/mjx_cpu_steps.json.
 """
 
 import argparse
-import json
 import os
 import time
-from pathlib import Path
 
 import jax
 import jax.numpy as jp
@@ -23,6 +21,7 @@ import mujoco.rollout
 import numpy as np
 from mujoco import mjx
 
+from _common import add_scene_args, save
 from mogx.models.scene import SceneConfig
 from mogx.rollout.config import GraspConfig
 from mogx.rollout.engine import GraspEngine
@@ -31,9 +30,7 @@ from mogx.rollout.mjx_backend import use_compilation_cache
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--kind", default="sphere")
-    parser.add_argument("--size", default="large")
-    parser.add_argument("--n-objects", type=int, default=40)
+    add_scene_args(parser)
     parser.add_argument("--batch", type=int, default=8)
     parser.add_argument("--steps", type=int, default=20)
     args = parser.parse_args()
@@ -72,11 +69,7 @@ def main():
                   batch=args.batch, steps=args.steps, mjx_compile_and_first_call_s=compile_and_first,
                   mjx_steps_per_s=steps / mjx_s, c_steps_per_s=steps / c_s)
     result["mjx_over_c"] = result["mjx_steps_per_s"] / result["c_steps_per_s"]
-    for key, value in result.items():
-        print(f"{key:30s} {value:.4g}" if isinstance(value, float) else f"{key:30s} {value}")
-    out = Path(__file__).parent / "results"
-    out.mkdir(exist_ok=True)
-    (out / "mjx_cpu_steps.json").write_text(json.dumps(result, indent=1))
+    save("mjx_cpu_steps", result)
 
 
 if __name__ == "__main__":

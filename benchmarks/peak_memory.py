@@ -6,13 +6,13 @@ Writes benchmarks/results/peak_memory.json.
 """
 
 import argparse
-import json
 import resource
 import subprocess
 import sys
 import tempfile
 import time
-from pathlib import Path
+
+from _common import save
 
 
 def main():
@@ -30,9 +30,7 @@ def main():
     result = {"command": " ".join(cmd[1:3] + cmd[5:]) or "python -m mogx.collect", "peak_rss_gib": peak_gib,
               "wall_s": seconds}
     print(f"peak RSS {peak_gib:.2f} GiB ({seconds:.0f} s)")
-    path = Path(__file__).parent / "results"
-    path.mkdir(exist_ok=True)
-    (path / "peak_memory.json").write_text(json.dumps(result, indent=1))
+    save("peak_memory", result, show=False)
 
 
 if __name__ == "__main__":

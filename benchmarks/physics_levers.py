@@ -11,13 +11,12 @@ shows. Writes benchmarks/results/physics_levers.json.
 
 import argparse
 import dataclasses
-import json
 import time
-from pathlib import Path
 
 import mujoco
 import numpy as np
 
+from _common import add_scene_args, save
 from mogx.models.scene import SceneConfig
 from mogx.rollout.config import GraspConfig
 from mogx.rollout.engine import GraspEngine
@@ -61,12 +60,11 @@ def run_lever(name, scene, ids, batch):
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--grasps", type=int, default=64)
-    parser.add_argument("--kind", default="sphere")
-    parser.add_argument("--size", default="large")
+    add_scene_args(parser)
     parser.add_argument("--batch", type=int, default=64)
     parser.add_argument("--levers", default=",".join(LEVERS))
     args = parser.parse_args()
-    scene = SceneConfig(args.kind, args.size)
+    scene = SceneConfig(args.kind, args.size, args.n_objects)
     ids = np.arange(args.grasps)
     table, base = {}, None
     for name in args.levers.split(","):
@@ -83,10 +81,8 @@ def main():
         print(f"{name:28s} {entry['grasps_per_s']:5.2f} grasps/s  success {entry['success_rate']:6.1%}  "
               f"mean held {entry['mean_held']:.2f}  held {entry['held_hist']}  flipped {flipped}/{args.grasps}  "
               f"diverged {entry['diverged']}", flush=True)
-    out = Path(__file__).parent / "results"
-    out.mkdir(exist_ok=True)
-    (out / "physics_levers.json").write_text(json.dumps(dict(kind=args.kind, size=args.size, grasps=args.grasps,
-                                                             batch=args.batch, levers=table), indent=1))
+    save("physics_levers", dict(kind=args.kind, size=args.size, n_objects=args.n_objects, grasps=args.grasps,
+                                batch=args.batch, levers=table), show=False)
 
 
 if __name__ == "__main__":

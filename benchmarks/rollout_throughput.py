@@ -11,16 +11,15 @@ Prints a table and writes benchmarks/results/rollout_throughput.json.
 """
 
 import argparse
-import json
 import os
 import statistics
 import time
-from pathlib import Path
 
 import mujoco
 import mujoco.rollout
 import numpy as np
 
+from _common import add_scene_args, save
 from mogx.models.scene import SceneConfig
 from mogx.rollout.config import GraspConfig
 from mogx.rollout.engine import GraspEngine
@@ -56,16 +55,14 @@ def ceiling(engine: GraspEngine, grasp_ids, nthread: int) -> tuple[float, int]:
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--object", default="sphere")
-    parser.add_argument("--size", default="large")
-    parser.add_argument("--n-objects", type=int, default=40)
+    add_scene_args(parser)
     parser.add_argument("--grasps", type=int, default=64)
     parser.add_argument("--batch", type=int, default=32)
     parser.add_argument("--mjx-grasps", type=int, default=0, help="also time mjx on this many grasps")
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
     nthread = os.cpu_count()
-    scene = SceneConfig(args.object, args.size, args.n_objects)
+    scene = SceneConfig(args.kind, args.size, args.n_objects)
     engine = GraspEngine(scene, GraspConfig(), seed=0, backend="native", batch_size=args.batch)
     ids = np.arange(args.grasps)
     engine.run(ids[:2])  # warm up the jitted policy
@@ -78,7 +75,7 @@ def main():
         ceiling_s.append(seconds)
     native_steps = int(rows["n_ticks"].sum()) * engine.config.substeps
     result = {
-        "machine": f"{os.cpu_count()} CPU threads", "scene": f"{args.object} {args.size} x{args.n_objects}",
+        "machine": f"{os.cpu_count()} CPU threads", "scene": f"{args.kind} {args.size} x{args.n_objects}",
         "grasps": args.grasps, "batch": args.batch, "repeats": args.repeats,
         "native_grasps_per_s": args.grasps / statistics.median(native_s),
         "native_steps_per_s": native_steps / statistics.median(native_s),
@@ -98,11 +95,7 @@ def main():
         result["mjx_grasps_per_s"] = args.mjx_grasps / seconds
         result["mjx_steps_per_s"] = args.mjx_grasps * mjx_engine._mjx.n_ticks * engine.config.substeps / seconds
         result["mjx_over_native_grasps"] = result["mjx_grasps_per_s"] / result["native_grasps_per_s"]
-    for key, value in result.items():
-        print(f"{key:28s} {value:.4g}" if isinstance(value, float) else f"{key:28s} {value}")
-    out = Path(__file__).parent / "results"
-    out.mkdir(exist_ok=True)
-    (out / "rollout_throughput.json").write_text(json.dumps(result, indent=1))
+    save("rollout_throughput", result)
 
 
 if __name__ == "__main__":

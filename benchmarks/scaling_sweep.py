@@ -7,10 +7,8 @@ benchmarks/results/scaling_sweep.json and scaling_sweep.png.
 """
 
 import argparse
-import json
 import os
 import time
-from pathlib import Path
 
 import matplotlib
 
@@ -18,6 +16,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from _common import add_scene_args, save  # noqa: E402
 from mogx.models.scene import SceneConfig  # noqa: E402
 from mogx.rollout.config import GraspConfig  # noqa: E402
 from mogx.rollout.engine import GraspEngine  # noqa: E402
@@ -38,8 +37,7 @@ def measure(kind: str, size: str, n_objects: int, batch: int, grasps: int) -> di
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--kind", default="sphere")
-    parser.add_argument("--size", default="large")
+    add_scene_args(parser)
     parser.add_argument("--grasps", type=int, default=32)
     parser.add_argument("--objects", default="10,20,30,40,50")
     parser.add_argument("--batches", default="2,8,32,64")
@@ -57,9 +55,7 @@ def main():
         result["batches"].append(row)
         print(f"objects  40 batch {b:3d}: {row['grasps_per_s']:.2f} grasps/s, "
               f"{row['us_per_step']:.0f} us per physics step per thread", flush=True)
-    out = Path(__file__).parent / "results"
-    out.mkdir(exist_ok=True)
-    (out / "scaling_sweep.json").write_text(json.dumps(result, indent=1))
+    out = save("scaling_sweep", result, show=False).parent
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
     a.plot([r["n_objects"] for r in result["objects"]], [r["ms_per_grasp"] for r in result["objects"]], "o-")
     a.set(xlabel="objects per bin", ylabel="wall ms per grasp", title=f"batch {args.batch_for_objects}")

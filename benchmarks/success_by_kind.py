@@ -6,12 +6,11 @@ Prints one line per kind and size and writes benchmarks/results/success_by_kind.
 """
 
 import argparse
-import json
 import time
-from pathlib import Path
 
 import numpy as np
 
+from _common import save
 from mogx.models.objects import OBJECT_KINDS, sizes_of
 from mogx.models.scene import SceneConfig
 from mogx.rollout.config import GraspConfig
@@ -24,8 +23,6 @@ def main():
     parser.add_argument("--kinds", default=",".join(OBJECT_KINDS))
     parser.add_argument("--batch", type=int, default=48)
     args = parser.parse_args()
-    out = Path(__file__).parent / "results"
-    out.mkdir(exist_ok=True)
     table = {}
     for kind in args.kinds.split(","):
         for size in sizes_of(kind):
@@ -43,7 +40,7 @@ def main():
             table[f"{kind}/{size}"] = entry
             print(f"{kind:20s} {size:6s} success {entry['success_rate']:6.1%}  held 0..: {counts.tolist()}  "
                   f"diverged {entry['diverged']}  thrown out {entry['objects_thrown_out']}  {entry['grasps_per_s']:.2f} grasps/s", flush=True)
-            (out / "success_by_kind.json").write_text(json.dumps(table, indent=1))
+            save("success_by_kind", table, show=False)
     # the paper preset's projection: 1,191 successes per kind and size at the measured rates
     goal = 1191
     hours = {k: goal / (e["success_rate"] * e["grasps_per_s"]) / 3600 if e["success_rate"] else float("inf")

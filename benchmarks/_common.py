@@ -1,0 +1,24 @@
+"""What the benchmark scripts share: the scene options and how a result is printed and saved."""
+
+import json
+from pathlib import Path
+
+RESULTS = Path(__file__).parent / "results"
+
+
+def add_scene_args(parser, n_objects: int = 40) -> None:
+    parser.add_argument("--kind", default="sphere")
+    parser.add_argument("--size", default="large")
+    parser.add_argument("--n-objects", type=int, default=n_objects)
+
+
+def save(name: str, result: dict, show: bool = True) -> Path:
+    """Prints the flat fields of result (if show) and writes benchmarks/results/NAME.json."""
+    if show:
+        for key, value in result.items():
+            if not isinstance(value, (list, dict)):
+                print(f"{key:30s} {value:.4g}" if isinstance(value, float) else f"{key:30s} {value}")
+    RESULTS.mkdir(exist_ok=True)
+    path = RESULTS / f"{name}.json"
+    path.write_text(json.dumps(result, indent=1))
+    return path
