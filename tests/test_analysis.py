@@ -22,7 +22,7 @@ from mogx.analysis.types import (PAPER_BARRETT_TYPES, TYPES, Thresholds, finger_
 from mogx.models import barrett_constants as bh
 from mogx.models.scene import SceneConfig, compile_scene
 from mogx.rollout.config import GraspConfig
-from mogx.rollout.evaluate import PART_NAMES, evaluate
+from mogx.rollout.evaluate import PART_NAMES, evaluate, finger_bit
 from mogx.rollout.scene_state import SceneLayout, set_hand_pose
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -71,14 +71,16 @@ def _palmar_start(hand, data, geom_name):
     return data.geom_xpos[g] + data.geom_xmat[g].reshape(3, 3)[:, 1] * (bh.PROXIMAL_HALF_THICK_M + RADIUS_M)
 
 
-def _evaluate(hand, data):
+def _evaluate(hand, data, motor_ahead_rad=0.0):
+    """(evaluation, hand parts each object touches, label); motor_ahead_rad: how far each finger's
+    motor target runs ahead of its link, as when an object stops the finger."""
     model, layout, _ = hand
     mujoco.mj_forward(model, data)
     result = evaluate(model, data, layout, GraspConfig())
     touch = part_touch(result["contact_parts"])
     parts = [sorted(PART_NAMES[j] for j in np.flatnonzero(t) if PART_NAMES[j] != "other") for t in touch]
     counts = label_grasp(result["held_mask"], result["held_contacts"], result["contact_parts"],
-                         data.qpos[layout.hand_qpos], data.qpos[layout.motor_qpos])
+                         data.qpos[layout.hand_qpos], data.qpos[layout.motor_qpos] + motor_ahead_rad)
     return result, parts, label_name(counts)
 
 
@@ -150,6 +152,37 @@ def test_spheres_each_on_one_opposed_finger_fit_no_rule(hand):
     result, parts, label = _evaluate(hand, data)
     assert result["success"] and parts[:2] == [["f1_proximal"], ["f3_proximal"]]
     assert label == "unlabelled"
+
+
+def test_spheres_on_three_fingertips_of_a_partly_spread_claw_are_a_funnel(hand):
+    data = _posed(hand, 1.0, [1.1] * 3)  # spread 57 deg, flexion 63 deg: small
+    for i, k in enumerate(bh.FINGERS):
+        g = _geom(hand, f"bh_f{k}_distal_geom")
+        rot = data.geom_xmat[g].reshape(3, 3)  # start on the palmar side, just short of the tip
+        _place(hand, data, i, [g], _site(hand, data, f"bh_f{k}_tip") + rot[:, 1] * RADIUS_M - rot[:, 0] * 0.008)
+    result, parts, label = _evaluate(hand, data)
+    assert parts == [["f1_tip"], ["f2_tip"], ["f3_tip"]] and label == "funnel"
+
+
+@pytest.mark.parametrize("motor_ahead_rad, expected", [(0.3, "cylindrical & finger_palm_clip"),
+                                                       (0.0, "finger_palm_clip")])
+def test_an_adducted_wrap_is_cylindrical_only_when_the_fingers_met_resistance(hand, motor_ahead_rad, expected):
+    data = _posed(hand, 0.0, [1.6] * 3)
+    palm, f3 = _geom(hand, "bh_palm_geom"), _geom(hand, "bh_f3_proximal_geom")
+    _place(hand, data, 0, [palm, f3], (data.geom_xpos[f3] + data.xpos[hand[0].body(bh.PALM_BODY).id]) / 2)
+    for i, k in ((1, 1), (2, 2)):
+        name = f"bh_f{k}_proximal_geom"
+        _place(hand, data, i, [_geom(hand, name)], _palmar_start(hand, data, name))
+    result, parts, label = _evaluate(hand, data, motor_ahead_rad)
+    assert parts == [["f3_proximal", "palm"], ["f1_proximal"], ["f2_proximal"]] and label == expected
+
+
+def test_a_tip_pressing_on_another_finger_is_a_fingertip_finger_pinch():
+    # a contact record, not a placed grasp: F3's tip and F1's distal face on one object, F1 and F3 opposed
+    bits = (1 << finger_bit(3, "tip")) | (1 << finger_bit(1, "distal"))
+    counts = label_grasp([True, True], np.array([[False, True], [True, False]]), np.array([bits, 0], np.uint16),
+                         np.zeros(8), np.zeros(3))
+    assert label_name(counts) == "fingertip_finger_pinch"
 
 
 def test_closing_directions_match_the_hand_model(hand):
