@@ -56,7 +56,7 @@ def main():
                      grasps_per_s=batch / statistics.median(times), steps_per_s=steps / statistics.median(times),
                      success_rate=float(rows["success"].mean()), diverged=int(rows["diverged"].sum()))
         result["mjx"].append(entry)
-        print(f"mjx batch {batch:6d}: first call {first:6.1f} s, {entry['grasps_per_s']:8.1f} grasps/s, "
+        print(f"mjx batch {batch:6d}: first call {first:6.1f} s, {entry['grasps_per_s']:8.3g} grasps/s, "
               f"success {entry['success_rate']:.1%}, diverged {entry['diverged']}", flush=True)
     native = GraspEngine(scene, GraspConfig(), seed=0, backend="native", batch_size=min(args.native_grasps, 256))
     native.run(np.arange(1))
