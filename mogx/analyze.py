@@ -55,12 +55,16 @@ def open_dataset(path) -> mogx_dataset.Dataset:
         raise UsageError(str(error)) from None
 
 
+def stream_names(objects: np.ndarray, sizes: np.ndarray) -> np.ndarray:
+    """'kind size' per row."""
+    return np.char.add(np.char.add(objects.astype(str), " "), sizes.astype(str))
+
+
 def stream_table(ds) -> tuple[list[str], np.ndarray, np.ndarray, np.ndarray]:
     """Per kind and size: names, attempts, successes, held-count histogram (0 .. MAX_HELD_BIN+)."""
-    objects, sizes = ds["object"], ds["size"]
     success, held = ds["success"], np.minimum(ds["held_count"], MAX_HELD_BIN)
-    streams = list(dict.fromkeys(f"{o} {s}" for o, s in zip(objects, sizes)))
-    name = np.char.add(np.char.add(objects.astype(str), " "), sizes.astype(str))
+    name = stream_names(ds["object"], ds["size"])
+    streams = list(dict.fromkeys(name))
     attempts = np.array([(name == s).sum() for s in streams])
     successes = np.array([success[name == s].sum() for s in streams])
     hist = np.array([np.bincount(held[name == s], minlength=MAX_HELD_BIN + 1) for s in streams])
@@ -99,6 +103,13 @@ def render_examples(ds, records, features, groups: dict, n: int, out: Path, name
         captions.append(row_captions)
     plots.image_grid(images, list(groups), out / name, captions)
     return mismatches
+
+
+def contingency(clusters: np.ndarray, cluster_ids: list, has: np.ndarray, type_names: list) -> np.ndarray:
+    """(clusters, types) counts of grasps in each cluster showing each type (or no type: unlabelled)."""
+    shows = {t: has[:, TYPES.index(t)] for t in type_names if t != UNLABELLED}
+    shows[UNLABELLED] = ~has.any(1)
+    return np.array([[int(((clusters == c) & shows[t]).sum()) for t in type_names] for c in cluster_ids])
 
 
 def paper_comparison(type_grasps: dict, n_success: int) -> list[dict]:
@@ -143,7 +154,7 @@ def analyze(data_dir, out: Path | None = None, method: str = "kmeans", k: int | 
     write_labels(out / LABELS_FILE, records, counts, result, ds.path)
 
     streams, attempts, successes, hist = stream_table(ds)
-    name = np.char.add(np.char.add(records["object"], " "), records["size"])
+    name = stream_names(records["object"], records["size"])
     has = counts > 0
     type_share = np.array([has[name == s].mean(0) if (name == s).any() else np.zeros(len(TYPES)) for s in streams])
     labels = [label_name(c) for c in counts]
@@ -153,8 +164,7 @@ def analyze(data_dir, out: Path | None = None, method: str = "kmeans", k: int | 
     mean_held = {t: float(records["held_count"][has[:, j]].mean()) for j, t in enumerate(TYPES) if has[:, j].any()}
     cluster_ids = sorted(set(result.labels.tolist()))
     present = [t for t in TYPES if type_grasps[t]] + [UNLABELLED]
-    table = np.array([[int(((result.labels == c) & (has[:, TYPES.index(t)] if t != UNLABELLED else ~has.any(1))).sum())
-                       for t in present] for c in cluster_ids])
+    table = contingency(result.labels, cluster_ids, has, present)
     xy = clustering.embed_2d(features)
 
     figures = {
