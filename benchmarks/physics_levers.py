@@ -39,6 +39,7 @@ LEVERS = {
     "iterations_20": ({}, _opt(iterations=20, ls_iterations=20)),
     "tolerance_1e-6": ({}, _opt(tolerance=1e-6)),
     "sleep": ({}, _sleep),
+    "elliptic_cones": ({}, _opt(cone=mujoco.mjtCone.mjCONE_ELLIPTIC)),
     "timestep_4ms": ({"timestep_s": 0.004}, None),
     "timestep_4ms_iterations_20": ({"timestep_s": 0.004}, _opt(iterations=20, ls_iterations=20)),
 }
