@@ -11,6 +11,7 @@ Writes benchmarks/results/gpu_mjx.json.
 """
 
 import argparse
+import json
 import os
 import statistics
 import time
@@ -18,12 +19,16 @@ import time
 import jax
 import numpy as np
 
-from _common import add_scene_args, save
+from _common import RESULTS, add_scene_args, save
 from mogx.models.scene import SceneConfig
 from mogx.rollout.config import GraspConfig
 from mogx.rollout.engine import GraspEngine
 
-TWO_CORE_NATIVE_GRASPS_PER_S = 1.20  # benchmarks/README.md, rollout_throughput.py on the 2-core machine
+
+
+def two_core_native_grasps_per_s() -> float:
+    """The 2-core machine's native figure, as rollout_throughput.py last measured it there (committed JSON)."""
+    return json.loads((RESULTS / "rollout_throughput.json").read_text())["native_grasps_per_s"]
 
 
 def main():
@@ -65,7 +70,7 @@ def main():
     result["native_grasps_per_s"] = args.native_grasps / (time.perf_counter() - start)
     best = max(e["grasps_per_s"] for e in result["mjx"])
     result["best_mjx_over_native_here"] = best / result["native_grasps_per_s"]
-    result["best_mjx_over_two_core_native"] = best / TWO_CORE_NATIVE_GRASPS_PER_S
+    result["best_mjx_over_two_core_native"] = best / two_core_native_grasps_per_s()
     print(f"native on {os.cpu_count()} CPU threads: {result['native_grasps_per_s']:.2f} grasps/s")
     print(f"best mjx / native here: {result['best_mjx_over_native_here']:.2f}; "
           f"/ the 2-core machine's native: {result['best_mjx_over_two_core_native']:.1f} (goal 20)")

@@ -71,7 +71,8 @@ def stream_table(ds) -> tuple[list[str], np.ndarray, np.ndarray, np.ndarray]:
     return streams, attempts, successes, hist
 
 
-def write_labels(path: Path, records: dict, counts: np.ndarray, result: clustering.Clustering, source: Path) -> None:
+def write_labels(path: Path, records: dict, counts: np.ndarray, labels: list, primary: list,
+                 result: clustering.Clustering, source: Path) -> None:
     """labels.h5: plain arrays and JSON attributes, written to a temp name and renamed."""
     tmp = path.with_name(path.name + f".tmp{os.getpid()}")
     with h5py.File(tmp, "w") as f:
@@ -80,19 +81,18 @@ def write_labels(path: Path, records: dict, counts: np.ndarray, result: clusteri
         f["grasp_id"] = records["grasp_id"]
         f["cluster"] = result.labels.astype(np.int32)
         f["type_counts"] = counts.astype(np.uint8)
-        f["label"] = np.array([label_name(c) for c in counts], dtype="S160")
-        f["primary_type"] = np.array([primary_type(c) for c in counts], dtype="S32")
+        f["label"] = np.array(labels, dtype="S160")
+        f["primary_type"] = np.array(primary, dtype="S32")
     os.replace(tmp, path)
 
 
-def render_examples(ds, records, features, groups: dict, n: int, out: Path, name: str):
-    """A grid: for each named group of rows, its n most typical grasps, replayed and drawn."""
-    from mogx.analysis.render import Replayer
-
-    replayer, images, captions, mismatches = Replayer(ds.config), [], [], 0
+def render_examples(replayer, records, x, groups: dict, n: int, path: Path) -> int:
+    """A grid: for each named group of rows, its n most typical grasps (x: standardised features),
+    replayed and drawn. Returns how many replays did not hold the recorded objects."""
+    images, captions, mismatches = [], [], 0
     for members in groups.values():
         row_images, row_captions = [], []
-        for i in clustering.typical(features, members, n):
+        for i in clustering.typical(x, members, n):
             image, same = replayer.render(records["object"][i], records["size"][i], records["grasp_id"][i],
                                           records["held_mask"][i])
             mismatches += not same
@@ -101,7 +101,7 @@ def render_examples(ds, records, features, groups: dict, n: int, out: Path, name
                                 f"held {records['held_count'][i]}")
         images.append(row_images)
         captions.append(row_captions)
-    plots.image_grid(images, list(groups), out / name, captions)
+    plots.image_grid(images, list(groups), path, captions)
     return mismatches
 
 
@@ -132,6 +132,10 @@ def analyze(data_dir, out: Path | None = None, method: str = "kmeans", k: int | 
         raise UsageError(f"unknown --method {method!r}; valid methods: {', '.join(clustering.METHODS)}")
     if render < 0:
         raise UsageError(f"--render must be 0 or more, got {render}")
+    if seed < 0:
+        raise UsageError(f"--seed must be a non-negative integer, got {seed}")
+    if k is not None and method == "hdbscan":
+        raise UsageError("--k applies to kmeans and agglomerative; hdbscan finds its own number of clusters")
     if len(ds) == 0:
         raise UsageError(f"{ds.path} holds no grasps yet")
     rows = np.flatnonzero(ds["success"] & ~ds["diverged"])
@@ -151,21 +155,22 @@ def analyze(data_dir, out: Path | None = None, method: str = "kmeans", k: int | 
     except ValueError as error:
         raise UsageError(str(error)) from None
     log(f"{method}: {result.k} clusters, stability (ARI over refits) {result.stability_ari:.2f}")
-    write_labels(out / LABELS_FILE, records, counts, result, ds.path)
+    labels = [label_name(c) for c in counts]
+    primary = [primary_type(c) for c in counts]
+    write_labels(out / LABELS_FILE, records, counts, labels, primary, result, ds.path)
 
     streams, attempts, successes, hist = stream_table(ds)
     name = stream_names(records["object"], records["size"])
     has = counts > 0
     type_share = np.array([has[name == s].mean(0) if (name == s).any() else np.zeros(len(TYPES)) for s in streams])
-    labels = [label_name(c) for c in counts]
     combos = Counter(labels).most_common(20)
-    primary = [primary_type(c) for c in counts]
     type_grasps = {t: int(has[:, j].sum()) for j, t in enumerate(TYPES)}
     mean_held = {t: float(records["held_count"][has[:, j]].mean()) for j, t in enumerate(TYPES) if has[:, j].any()}
     cluster_ids = sorted(set(result.labels.tolist()))
     present = [t for t in TYPES if type_grasps[t]] + [UNLABELLED]
     table = contingency(result.labels, cluster_ids, has, present)
-    xy = clustering.embed_2d(features)
+    x = clustering.standardise(features)
+    xy = clustering.embed_2d(x)
 
     figures = {
         "Success rate and objects held": plots.success_and_held(streams, attempts, successes, hist,
@@ -181,8 +186,11 @@ def analyze(data_dir, out: Path | None = None, method: str = "kmeans", k: int | 
         by_type = {PAPER_NAMES[t]: np.flatnonzero(has[:, j]) for j, t in enumerate(TYPES)}
         by_type["unlabelled"] = np.flatnonzero(~has.any(1))
         by_cluster = {(f"cluster {c}" if c >= 0 else "noise"): np.flatnonzero(result.labels == c) for c in cluster_ids}
-        mismatches += render_examples(ds, records, features, by_type, render, out, "grid_types.png")
-        mismatches += render_examples(ds, records, features, by_cluster, render, out, "grid_clusters.png")
+        from mogx.analysis.render import Replayer
+
+        replayer = Replayer(ds.config)  # shared: a grasp typical of a type and of a cluster is replayed once
+        mismatches += render_examples(replayer, records, x, by_type, render, out / "grid_types.png")
+        mismatches += render_examples(replayer, records, x, by_cluster, render, out / "grid_clusters.png")
         figures["Typical grasps per type"] = out / "grid_types.png"
         figures["Typical grasps per cluster"] = out / "grid_clusters.png"
 

@@ -280,6 +280,9 @@ def test_analyze_writes_every_artefact(tiny, tmp_path):
     (["/no/such/dir"], "no mogx data set"),
     (["TINY", "--method", "spectral"], "valid methods: kmeans, agglomerative, hdbscan"),
     (["TINY", "--render", "-1"], "--render must be 0 or more"),
+    (["TINY", "--seed", "-3"], "--seed must be a non-negative integer, got -3"),
+    (["TINY", "--method", "hdbscan", "--k", "3"], "--k applies to kmeans and agglomerative"),
+    (["TINY", "--k", "1", "--render", "0"], "k must be in [2, "),
 ])
 def test_analyze_bad_input_exits_2(tiny, args, message):
     args = [str(tiny) if a == "TINY" else a for a in args]

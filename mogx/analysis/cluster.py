@@ -83,9 +83,8 @@ def cluster(features: np.ndarray, method: str = "kmeans", k: int | None = None, 
     return Clustering(method, labels, found, scores, stability(method, x, labels, k, seed), seed)
 
 
-def typical(features: np.ndarray, members: np.ndarray, n: int) -> np.ndarray:
-    """Indices of the n members closest to the members' mean in standardised features."""
-    x = standardise(features)
+def typical(x: np.ndarray, members: np.ndarray, n: int) -> np.ndarray:
+    """Indices of the n members closest to the members' mean; x: standardised features."""
     members = np.asarray(members)
     if len(members) == 0:
         return members
@@ -93,11 +92,8 @@ def typical(features: np.ndarray, members: np.ndarray, n: int) -> np.ndarray:
     return members[np.argsort(distance, kind="stable")[:n]]
 
 
-def embed_2d(features: np.ndarray) -> np.ndarray:
-    """A 2-D embedding for plots: the first two principal components of the standardised features."""
+def embed_2d(x: np.ndarray) -> np.ndarray:
+    """A 2-D embedding for plots: the first two principal components of standardised features x."""
     from sklearn.decomposition import PCA
 
-    x = standardise(features)
-    if x.shape[0] < 2:
-        return np.zeros((x.shape[0], 2))
-    return PCA(n_components=2, random_state=0).fit_transform(x) if x.shape[1] >= 2 else np.c_[x, x * 0]
+    return PCA(n_components=2, random_state=0).fit_transform(x)

@@ -14,9 +14,11 @@ from mogx.rollout.engine import GraspEngine
 
 @dataclasses.dataclass
 class Replayer:
-    """One GraspEngine per object kind and size of a data set, built on first use."""
+    """One GraspEngine per object kind and size of a data set, built on first use; each
+    grasp is replayed once however often it is drawn."""
     config: dict  # the data set's run config (Dataset.config)
     engines: dict = dataclasses.field(default_factory=dict)
+    drawn: dict = dataclasses.field(default_factory=dict)  # (grasp_id, width, height) -> (image, same)
 
     def engine(self, kind: str, size: str) -> GraspEngine:
         if (kind, size) not in self.engines:
@@ -27,6 +29,12 @@ class Replayer:
 
     def render(self, kind: str, size: str, grasp_id: int, held_mask, width: int = 400, height: int = 300):
         """(image of the hand after the hold, whether the replay held the same objects)."""
+        key = (int(grasp_id), width, height)
+        if key not in self.drawn:
+            self.drawn[key] = self._render(kind, size, grasp_id, held_mask, width, height)
+        return self.drawn[key]
+
+    def _render(self, kind, size, grasp_id, held_mask, width, height):
         engine = self.engine(kind, size)
         row, data = engine.replay(int(grasp_id), with_data=True)
         same = bool(np.array_equal(row["held_mask"], held_mask))
