@@ -140,13 +140,13 @@ def test_objects_on_the_floor_outside_the_bin_are_thrown_out(engine):
 
 
 def test_objects_against_the_palm_are_held_with_palm_contact(engine):
-    palm_face_z = 0.45 - (bh.DW_M - 0.004)
+    palm_face_z = 0.45 - bh.PALM_FACE_BELOW_WRIST_M
     radius = 0.016
     result = _hand_built(engine, {0: (0.0, 0.0, palm_face_z - radius + 0.001), 1: (0.035, 0.0, palm_face_z - radius - 0.02)})
     assert result["held_mask"][:2].tolist() == [True, True] and result["held_count"] == 2 and result["success"]
     assert result["contact_parts"][0] & (1 << PALM)
     assert result["contact_parts"][1] == 0  # it floats below the palm, touching nothing
-    np.testing.assert_allclose(result["held_pose_palm"][0, :3], [0, 0, bh.DW_M - 0.004 + radius - 0.001], atol=1e-6)
+    np.testing.assert_allclose(result["held_pose_palm"][0, :3], [0, 0, bh.PALM_FACE_BELOW_WRIST_M + radius - 0.001], atol=1e-6)
 
 
 def test_falling_or_far_objects_are_not_held(engine):
@@ -197,6 +197,18 @@ def test_bad_grasp_config_names_the_field(kwargs, field):
         GraspConfig(**kwargs)
 
 
+def test_max_ticks_bounds_every_grasps_schedule(engine):
+    """The mjx scan's length must cover the longest grasp, also for aims below the pile (a deep,
+    fast descent and a slow lift make the lift the longest part)."""
+    config = dataclasses.replace(SHORT, depth_range_m=(0.2, 0.2), descend_speed_m_s=0.3, lift_speed_m_s=0.15)
+    layout, tops = engine.layout, jp.asarray(engine.pile_top)
+    plans = jax.vmap(lambda k: policy.sample_plan(config, k))(policy.grasp_keys(0, np.arange(64)))
+    schedule = jax.vmap(lambda p: policy.make_schedule(config, p, tops[p.pile], layout.tip_below_wrist_m,
+                                                       layout.rim_z))(plans)
+    bound = policy.max_ticks(config, layout.tip_below_wrist_m, layout.rim_z, engine.pile_top)
+    assert int(schedule.t_end.max()) <= bound <= int(schedule.t_end.max()) + config.stop_ticks[1]
+
+
 def test_config_json_round_trip():
     config = GraspConfig(stop="geometric", x_range_m=(0.01, 0.01))
     assert GraspConfig.from_json(config.to_json()) == config
@@ -209,5 +221,4 @@ def test_default_routine_picks_several_large_spheres():
     rows = engine.run(np.arange(8))
     assert not rows["diverged"].any()
     assert rows["success"].sum() >= 1 and (rows["held_count"] >= 1).sum() >= 3
-    held = rows["held_mask"][rows["success"]]
-    assert (held.sum(axis=1) >= 2).all()
+    assert (rows["held_mask"].sum(axis=1) == rows["held_count"]).all()

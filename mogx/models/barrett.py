@@ -153,7 +153,7 @@ def add_barrett_hand(spec: mujoco.MjSpec) -> None:
 
     palm = wrist.add_body(name=bh.PALM_BODY, quat=_quat_x(np.pi), gravcomp=1.0)
     hx, hy, hz = bh.PALM_HALF_SIZE_M
-    palm_top_m = bh.DW_M - 0.004
+    palm_top_m = bh.PALM_FACE_BELOW_WRIST_M
     palm.add_geom(name="bh_palm_geom", type=mujoco.mjtGeom.mjGEOM_BOX, pos=[0, 0, palm_top_m - hz],
                   size=[hx, hy, hz], rgba=HAND_RGBA, mass=bh.PALM_MASS_KG, **HAND_COLLISION)
     _add_tactile_grid(spec, palm, "palm", [0, 0, palm_top_m], [1, 0, 0], [0, 1, 0], 2 * hx * 0.9, 2 * hy * 0.8,

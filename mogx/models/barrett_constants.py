@@ -22,6 +22,7 @@ A1_M = 0.050  # spread axis to proximal (flex) axis
 A2_M = 0.070  # proximal link: proximal axis to distal axis
 A3_M = 0.050  # distal link: distal axis to fingertip
 DW_M = 0.076  # wrist plane to the plane of the proximal axes
+PALM_FACE_BELOW_WRIST_M = DW_M - 0.004  # the palm's face, 4 mm below the plane of the proximal axes
 D3_M = 0.0095  # fingertip offset to the palmar side of the distal link
 PHI3_RAD = np.deg2rad(42.0)  # distal rest angle relative to the proximal link
 FINGER_R = (-1, 1, 0)  # r_k: spread-axis side (F3 has no spread joint)

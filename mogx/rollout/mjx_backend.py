@@ -41,7 +41,7 @@ class MjxRunner:
         self.engine = engine
         layout, config = engine.layout, engine.config
         self.mx = mjx.put_model(engine.model)
-        self.n_ticks = policy.max_ticks(config, layout.tip_below_wrist_m, layout.rim_z, float(engine.pile_top.max()))
+        self.n_ticks = policy.max_ticks(config, layout.tip_below_wrist_m, layout.rim_z, engine.pile_top)
         self.d0 = mjx.make_data(engine.model)
         devices = jax.devices()
         self.sharding = NamedSharding(Mesh(np.array(devices), ("batch",)), PartitionSpec("batch")) \

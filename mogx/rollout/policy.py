@@ -21,8 +21,7 @@ import numpy as np
 from mogx.models import barrett_constants as bh
 from mogx.rollout.config import GraspConfig
 
-DESCEND_SETTLE_TICKS = 3
-PALM_FACE_BELOW_WRIST_M = bh.DW_M - 0.004  # the palm's face, 4 mm below the proximal axes  # ticks at the goal before closing, for the wrist servo to arrive
+DESCEND_SETTLE_TICKS = 3  # ticks at the goal before closing, for the wrist servo to arrive
 
 
 class GraspPlan(NamedTuple):
@@ -95,7 +94,7 @@ def make_schedule(config: GraspConfig, plan: GraspPlan, pile_top_z, tip_below_wr
     tick = config.control_tick_s
     hover_z = pile_top_z + tip_below_wrist_m + 0.01  # fingertips just clear of the pile
     # the palm is aimed `depth` below the pile's top; the bounded wrist force stops it on the pile
-    goal_z = jp.minimum(pile_top_z - plan.depth_m + PALM_FACE_BELOW_WRIST_M, hover_z)
+    goal_z = jp.minimum(pile_top_z - plan.depth_m + bh.PALM_FACE_BELOW_WRIST_M, hover_z)
     lift_z = rim_z + config.lift_height_m + bh.DW_M
     t_descend = jp.ceil((hover_z - goal_z) / (config.descend_speed_m_s * tick)).astype(jp.int32) + DESCEND_SETTLE_TICKS
     t_close_end = t_descend + plan.stop_tick
@@ -104,13 +103,15 @@ def make_schedule(config: GraspConfig, plan: GraspPlan, pile_top_z, tip_below_wr
     return Schedule(hover_z, goal_z, lift_z, t_descend, t_close_end, t_lift_end, t_end)
 
 
-def max_ticks(config: GraspConfig, tip_below_wrist_m: float, rim_z: float, pile_top_max_z: float) -> int:
-    """An upper bound of t_end over all grasps of a scene (for a fixed-length scan)."""
-    tick = config.control_tick_s
-    descend = (tip_below_wrist_m + 0.01 + max(config.depth_range_m[1], 0) + pile_top_max_z) / (config.descend_speed_m_s * tick)  # noqa: E501
-    lift = (rim_z + config.lift_height_m + bh.DW_M) / (config.lift_speed_m_s * tick)
-    return int(np.ceil(descend) + DESCEND_SETTLE_TICKS + config.stop_ticks[1] + np.ceil(lift)
-               + round(config.hold_s / tick) + 2)
+def max_ticks(config: GraspConfig, tip_below_wrist_m: float, rim_z: float, pile_tops_z) -> int:
+    """The largest t_end any grasp of the scene can have (for a fixed-length scan): the schedule
+    itself at the deepest aim and the latest stop, on every pile (the lowest top lifts longest)."""
+    tops = np.asarray(pile_tops_z, np.float64)
+    n = len(tops)
+    worst = GraspPlan(*(np.zeros(n) for _ in GraspPlan._fields))._replace(
+        depth_m=np.full(n, config.depth_range_m[1]), stop_tick=np.full(n, config.stop_ticks[1], np.int32))
+    t_end = make_schedule(config, worst, tops, tip_below_wrist_m, rim_z).t_end
+    return int(np.max(t_end)) + 1  # + 1: the grasps' own schedules are float32, whose ceil may round up once
 
 
 def tick_controls(config: GraspConfig, key, plan: GraspPlan, schedule: Schedule, tick, finger_target):
