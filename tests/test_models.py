@@ -150,7 +150,7 @@ def test_pile_settles_inside_the_bin(kind, size):
     config = SceneConfig(kind=kind, size=size, n_objects=40)
     model = compile_scene(config)
     qpos, settle_time_s = settle(model, config, seed=1)
-    assert settle_time_s <= 2.0
+    assert settle_time_s is not None and settle_time_s <= 2.0  # None: still moving when settling gave up
     assert np.isfinite(qpos).all()
     assert objects_in_bin(model, qpos, config.bin).all()
     hull_sizes = [model.mesh_vertnum[i] for i in range(model.nmesh)]

@@ -167,25 +167,28 @@ def object_qpos_slice(model: mujoco.MjModel) -> slice:
     return slice(first, model.nq)
 
 
-def settle(model: mujoco.MjModel, config: SceneConfig, seed: int) -> tuple[np.ndarray, float]:
-    """Drops a pile and steps it until it rests: (qpos, settle time in s)."""
+def settle(model: mujoco.MjModel, config: SceneConfig, seed: int) -> tuple[np.ndarray, float | None]:
+    """Drops a pile and steps it until it rests, at most SETTLE_MAX_S: (qpos, the time it came
+    to rest in s, or None if it was still moving then)."""
     data = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, data, 0)
     data.qpos[object_qpos_slice(model)] = drop_poses(config, seed).ravel()
     mujoco.mj_forward(model, data)
     obj_dofs = slice(model.jnt_dofadr[model.joint("obj_000_free").id], model.nv)
     min_steps = int(0.3 / model.opt.timestep)
+    rested_s = None
     for step in range(int(SETTLE_MAX_S / model.opt.timestep)):
         mujoco.mj_step(model, data)
         if step > min_steps and step % 25 == 0:
             speed = np.abs(data.qvel[obj_dofs]).reshape(-1, 6)[:, :3].max()
             if speed < SETTLE_SPEED_M_S:
+                rested_s = float(data.time)
                 break
     warnings = int(data.warning.number.sum())
     if warnings or not np.isfinite(data.qpos).all():
         raise RuntimeError(f"pile {config} seed {seed} did not settle cleanly ({warnings} MuJoCo warnings)")
     data.qvel[:] = 0.0
-    return data.qpos.copy(), float(data.time)
+    return data.qpos.copy(), rested_s
 
 
 def objects_in_bin(model: mujoco.MjModel, qpos: np.ndarray, bin_config: BinConfig) -> np.ndarray:
