@@ -45,7 +45,6 @@ PRESETS = {
 }
 STREAMS = [(k, s) for k in OBJECT_KINDS for s in sizes_of(k)]  # a global index for grasp ids
 IDS_PER_STREAM = 10_000_000
-STRING_FIELDS = ("object", "size")
 LAYOUT = 2  # of DIR: parts named by their grasp ids, listed in the run state (1: one per batch, in order)
 DEFAULT_SHARD = 64
 
@@ -132,6 +131,11 @@ def _run_config(args) -> RunConfig:
     if max(attempts or 0, successes or 0) >= IDS_PER_STREAM:
         raise UsageError(f"at most {IDS_PER_STREAM - 1} attempts or successes per kind and size")
     resolve_backend(args.backend)
+    if args.max_attempts is not None and successes is None:
+        raise UsageError("--max-attempts applies to a run until N successes (--successes, or the paper and everyday "
+                         "presets); with --attempts the count is exact")
+    if args.max_attempts is not None and args.max_attempts >= IDS_PER_STREAM:
+        raise UsageError(f"--max-attempts must be below {IDS_PER_STREAM}, got {args.max_attempts}")
     max_attempts = None
     if successes is not None:
         max_attempts = min(args.max_attempts or 100 * successes, IDS_PER_STREAM - 1)
@@ -160,13 +164,26 @@ def _prepare_dir(out: Path, config: RunConfig, overwrite: bool) -> None:
         raise UsageError(f"cannot write to --out {out}: {error.strerror}") from None
     run_file = out / "run.json"
     if run_file.exists():
-        old = json.loads(run_file.read_text())
-        if old.get("digest") != config.digest() or old.get("layout") != LAYOUT:
+        try:
+            old = json.loads(run_file.read_text())
+            old_config = old["config"]
+        except (ValueError, KeyError, TypeError):
+            old = old_config = None
+        if old is None:
+            refusal = f"{run_file} is not a mogx run file"
+        elif old.get("digest") != config.digest() or old.get("layout") != LAYOUT:
+            new = json.loads(json.dumps(config.as_json()))
+            diff = [k for k in sorted(set(old_config) | set(new)) if old_config.get(k) != new.get(k)]
+            what = f"another config (differs in: {', '.join(diff)})" if diff else "an older mogx (layout 1)"
+            refusal = f"{out} holds a data set of {what}"
+        elif any((out / "parts").glob("*.h5")) and not (out / "state").is_dir():
+            # the run state lists the parts a resume keeps: without it every part would be dropped
+            refusal = f"{out} has parts but no run state ({out / 'state'}); restore it"
+        else:
+            refusal = None
+        if refusal is not None:
             if not overwrite:
-                new = json.loads(json.dumps(config.as_json()))
-                diff = [k for k in sorted(set(old["config"]) | set(new)) if old["config"].get(k) != new.get(k)]
-                what = f"another config (differs in: {', '.join(diff)})" if diff else "an older mogx (layout 1)"
-                raise UsageError(f"{out} holds a data set of {what}; use --overwrite to replace it or another --out")
+                raise UsageError(f"{refusal}; use --overwrite to replace it, or another --out")
             for name in ("parts", "state", FILE_NAME, "run.json"):
                 path = out / name
                 shutil.rmtree(path) if path.is_dir() else path.unlink(missing_ok=True)
@@ -562,8 +579,8 @@ def main(argv=None) -> int:
             batch = args.batch if args.ray is None else min(args.batch, args.shard or DEFAULT_SHARD)
             _check_memory(run, batch)
             out = Path(args.out or f"runs/{args.preset}")
+            shards = _shards(args, batch)  # first: a bad --ray must not cost an --overwrite its data set
             _prepare_dir(out, run, args.overwrite)
-            shards = _shards(args, batch)
         except (UsageError, ValueError) as error:
             parser.error(str(error))  # exit status 2, before any work
         try:

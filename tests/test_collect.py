@@ -120,6 +120,8 @@ def test_successes_goal_stops_at_the_nth_success(tmp_path, monkeypatch):
     (["--batch", "100000000"], "use a smaller --batch"),
     (["--seed", "-1"], "--seed must be a non-negative integer"),
     (["--successes", "3", "--max-attempts", "0"], "--max-attempts must be a positive integer"),
+    (["--attempts", "3", "--max-attempts", "2"], "--max-attempts applies to a run until N successes"),
+    (["--successes", "3", "--max-attempts", "99999999"], "--max-attempts must be below 10000000, got 99999999"),
 ])
 def test_bad_input_exits_2_with_a_message(args, message, tmp_path):
     result = _collect(*args, "--out", str(tmp_path / "x"), check=False)
@@ -148,6 +150,21 @@ def test_other_config_on_existing_dir_is_refused_and_untouched(reference, tmp_pa
     result = _collect("--attempts", "12", "--batch", "4", "--out", str(copy), "--seed", "4", check=False)
     assert result.returncode == 2 and "differs in: seed" in result.stderr
     _assert_same_rows(before, _rows(copy))
+
+
+def test_parts_without_their_run_state_or_a_broken_run_file_are_refused_and_untouched(reference, tmp_path):
+    import shutil
+
+    for name, damage in (("no_state", lambda d: shutil.rmtree(d / "state")),
+                         ("bad_run_file", lambda d: (d / "run.json").write_text("{not json"))):
+        copy = tmp_path / name
+        shutil.copytree(reference, copy, symlinks=True)
+        damage(copy)
+        before = sorted(p.name for p in (copy / "parts").iterdir())
+        result = _collect("--attempts", "12", "--batch", "4", "--out", str(copy), check=False)
+        assert result.returncode == 2 and "use --overwrite" in result.stderr, result.stderr
+        assert ("no run state" if name == "no_state" else "not a mogx run file") in result.stderr
+        assert sorted(p.name for p in (copy / "parts").iterdir()) == before
 
 
 def test_unwritable_out_exits_2(tmp_path):
