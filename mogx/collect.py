@@ -34,7 +34,7 @@ import numpy as np
 from mogx import __version__
 from mogx.dataset import FILE_NAME, SCHEMA_VERSION
 from mogx.models.objects import BASIC_SHAPES, EVERYDAY_OBJECTS, OBJECT_KINDS, check_size, sizes_of
-from mogx.models.scene import N_OBJECTS_RANGE, SceneConfig, build_spec, compile_scene
+from mogx.models.scene import N_OBJECTS_RANGE, SceneConfig, compile_scene, scene_xml
 from mogx.rollout.config import GraspConfig
 from mogx.rollout.engine import BACKENDS, GraspEngine, resolve_backend
 
@@ -354,7 +354,8 @@ class Store:
         for i in sorted({p.stream for p in parts}):
             kind, size = self.run.streams[i]
             if f"{kind}_{size}" not in self.models:
-                self.models[f"{kind}_{size}"] = _model_xml(kind, size, self.run)
+                self.models[f"{kind}_{size}"] = scene_xml(SceneConfig(kind, size, self.run.n_objects,
+                                                                        timestep_s=self.run.grasp.timestep_s))
         _write_index(self.out, [(self._path(p), p.count) for p in parts], self.attrs, self.models)
 
 
@@ -551,12 +552,6 @@ def _summary(run: RunConfig, store: Store, quiet: bool) -> None:
               + ("  (gave up at --max-attempts)" if short else ""))
     print(f"data set: {store.out / FILE_NAME} (goal per kind and size: {goal} "
           f"{'attempts' if run.attempts is not None else 'successes'})")
-
-
-def _model_xml(kind: str, size: str, run: RunConfig) -> str:
-    spec = build_spec(SceneConfig(kind, size, run.n_objects, timestep_s=run.grasp.timestep_s))
-    spec.compile()
-    return spec.to_xml()
 
 
 def _shards(args, batch: int):

@@ -92,7 +92,7 @@ def test_successes_goal_stops_at_the_nth_success(tmp_path, monkeypatch):
             return {"grasp_id": ids, "success": success, "held_count": np.where(success, 2, 0)}
 
     monkeypatch.setattr(collect, "GraspEngine", FakeEngine)
-    monkeypatch.setattr(collect, "_model_xml", lambda *a: "<mujoco/>")
+    monkeypatch.setattr(collect, "scene_xml", lambda *a: "<mujoco/>")
     for batch in (4, 7):
         run = collect.RunConfig(streams=(("sphere", "large"),), attempts=None, successes=3, max_attempts=300,
                                 n_objects=10, seed=0, grasp=collect.GraspConfig())

@@ -218,7 +218,11 @@ def test_cli_render_and_export(tmp_path):
     image = matplotlib.image.imread(png)
     assert image.shape[:2] == (120, 160) and image[..., :3].std() > 0.02
     assert run("export", "--object", "torus", "--size", "small", "--out", str(xml)).returncode == 0
-    assert mujoco.MjModel.from_xml_path(str(xml)).nbody > 10
+    exported = mujoco.MjModel.from_xml_path(str(xml))
+    assert exported.nbody > 10
+    home = compile_scene(SceneConfig("torus", "small"))  # the file carries the parked-hand keyframe
+    np.testing.assert_allclose(exported.key_qpos, home.key_qpos)
+    np.testing.assert_allclose(exported.key_ctrl, home.key_ctrl)
     bad = run("render", "--object", "cones", "--out", str(png))
     assert bad.returncode == 2 and "valid kinds" in bad.stderr
     bad = run("export", "--object", "cone", "--size", "medium", "--out", str(xml))

@@ -52,7 +52,7 @@ class Scrambled(collect.LocalShards):
 @pytest.fixture
 def fake(monkeypatch):
     monkeypatch.setattr(collect, "run_shard", _stand_in_shard)
-    monkeypatch.setattr(collect, "_model_xml", lambda *a: "<mujoco/>")
+    monkeypatch.setattr(collect, "scene_xml", lambda *a: "<mujoco/>")
 
 
 def _run(tmp_path, name, goal: dict, shards=None, batch=3):

@@ -10,7 +10,7 @@ import sys
 import mujoco
 
 from mogx.models import objects
-from mogx.models.scene import N_OBJECTS_RANGE, SceneConfig, build_spec, compile_scene, settled_piles
+from mogx.models.scene import N_OBJECTS_RANGE, SceneConfig, compile_scene, scene_xml, settled_piles
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -42,10 +42,10 @@ def main(argv=None) -> int:
     except ValueError as error:
         parser.error(str(error))  # exit status 2
     if args.command == "export":
-        spec = build_spec(config)
-        model = spec.compile()
+        xml = scene_xml(config)
         with open(args.out, "w") as f:
-            f.write(spec.to_xml())
+            f.write(xml)
+        model = mujoco.MjModel.from_xml_string(xml)  # what a reader of the file gets
         print(f"wrote {args.out} ({model.nbody} bodies, nq={model.nq})")
         return 0
     from mogx.models.render import render_rgb, save_png

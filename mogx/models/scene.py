@@ -124,20 +124,33 @@ def build_spec(config: SceneConfig) -> mujoco.MjSpec:
     model = object_model(config.kind, config.size)
     for i in range(config.n_objects):
         add_object(spec, model, i, pos=[0, 0, 1 + i], quat=[1, 0, 0, 0], collision=OBJECT_COLLISION)
-    spec.add_key(name="home")  # the parked hand; its values are set by compile_scene
+    spec.add_key(name="home")  # the parked hand; its values are set by home_spec
     return spec
 
 
-def compile_scene(config: SceneConfig) -> mujoco.MjModel:
-    """Compiles the scene; the hand's servos hold it parked above the bin."""
+def home_spec(config: SceneConfig) -> mujoco.MjSpec:
+    """build_spec with its "home" keyframe filled in: the hand parked above the bin, its servos
+    holding it there. (The keyframe needs the compiled qpos layout, hence the first compile.)"""
     spec = build_spec(config)
     model = spec.compile()
     park = np.zeros(model.nu)
     park[model.actuator(bh.WRIST_JOINTS[2]).id] = PARK_HEIGHT_M
     qpos = model.qpos0.copy()
     qpos[model.jnt_qposadr[model.joint(bh.WRIST_JOINTS[2]).id]] = PARK_HEIGHT_M
-    model.key_qpos[0], model.key_ctrl[0] = qpos, park
-    return model
+    spec.keys[0].qpos, spec.keys[0].ctrl = qpos, park
+    return spec
+
+
+def compile_scene(config: SceneConfig) -> mujoco.MjModel:
+    """Compiles the scene; its "home" keyframe parks the hand above the bin."""
+    return home_spec(config).compile()
+
+
+def scene_xml(config: SceneConfig) -> str:
+    """The compiled scene as MJCF text, keyframe included (for export and for data sets)."""
+    spec = home_spec(config)
+    spec.compile()
+    return spec.to_xml()
 
 
 def drop_poses(config: SceneConfig, seed: int) -> np.ndarray:
