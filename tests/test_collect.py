@@ -34,13 +34,6 @@ def _assert_same_rows(a: dict, b: dict):
         np.testing.assert_array_equal(a[field], b[field], err_msg=field)
 
 
-@pytest.fixture(scope="module")
-def reference(tmp_path_factory):
-    out = tmp_path_factory.mktemp("ref")
-    _collect("--attempts", "12", "--batch", "4", "--out", str(out))
-    return out
-
-
 def test_end_to_end_data_set_is_consistent(reference):
     with mogx.dataset.open(reference) as ds:
         assert len(ds) == 12

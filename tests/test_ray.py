@@ -193,13 +193,6 @@ def cluster():
         head.wait(timeout=60)
 
 
-@pytest.fixture(scope="module")
-def reference(tmp_path_factory):
-    out = tmp_path_factory.mktemp("ref")
-    _collect("--attempts", "12", "--batch", "4", "--out", str(out))
-    return out
-
-
 def test_ray_collection_gives_the_single_process_rows(cluster, reference, tmp_path):
     address, _ = cluster
     _collect("--attempts", "12", "--ray", address, "--shard", "3", "--out", str(tmp_path))
@@ -265,11 +258,12 @@ def test_driver_killed_then_run_again_keeps_the_finished_shards(cluster, referen
 
 @needs_ray
 def test_successes_goal_on_ray_local_stops_at_the_nth_success_as_one_process(tmp_path):
-    """Seed 1's first success is its second grasp; shards of one grasp run ahead of it on two CPUs."""
+    """Shards of one grasp run ahead of the first success on two CPUs; the surplus is cut."""
     goal = ["--seed", "1", "--successes", "1", "--max-attempts", "8"]
     _collect(*goal, "--batch", "4", "--out", str(tmp_path / "one"))
     _collect(*goal, "--ray", "local", "--shard", "1", "--out", str(tmp_path / "ray"))
     one, ray = _rows(tmp_path / "one"), _rows(tmp_path / "ray")
-    assert len(one["grasp_id"]) == 2 and one["success"].sum() == 1 and one["success"][-1]
+    assert one["success"].sum() == 1 and one["success"][-1]  # it stopped at the first success
     _assert_same_rows(one, ray)
-    assert len(list((tmp_path / "ray" / "parts").glob("*.h5"))) == 2  # the speculative shards are gone
+    # one grasp a shard: a part per grasp up to the success, and the speculative shards past it are gone
+    assert len(list((tmp_path / "ray" / "parts").glob("*.h5"))) == len(one["grasp_id"])

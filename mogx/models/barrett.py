@@ -142,14 +142,15 @@ def add_barrett_hand(spec: mujoco.MjSpec) -> None:
         wrist.add_joint(name=name, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=axis)
     wrist.add_joint(name=bh.WRIST_JOINTS[3], type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, 1])
     # PD servos whose damping counts against the force limit, as in an arm's controller
-    for name, kp, kv, limit in zip(bh.WRIST_JOINTS, (bh.WRIST_KP_N_PER_M,) * 3 + (bh.WRIST_YAW_KP,),
-                                   (bh.WRIST_KV_N_S_PER_M,) * 3 + (bh.WRIST_YAW_KV,),
-                                   (bh.WRIST_FORCE_LIMIT_N,) * 3 + (bh.WRIST_YAW_TORQUE_LIMIT_NM,)):
+    # pushing down into a pile the arm gives way early (a UR5e's force stop); lifting it may pull harder
+    xy = (-bh.WRIST_FORCE_LIMIT_N, bh.WRIST_FORCE_LIMIT_N)
+    yaw = (-bh.WRIST_YAW_TORQUE_LIMIT_NM, bh.WRIST_YAW_TORQUE_LIMIT_NM)
+    force_ranges = (xy, xy, (-bh.WRIST_PUSH_LIMIT_N, bh.WRIST_FORCE_LIMIT_N), yaw)
+    for name, kp, kv, force_range in zip(bh.WRIST_JOINTS, (bh.WRIST_KP_N_PER_M,) * 3 + (bh.WRIST_YAW_KP,),
+                                         (bh.WRIST_KV_N_S_PER_M,) * 3 + (bh.WRIST_YAW_KV,), force_ranges):
         act = spec.add_actuator(name=name, target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
         act.set_to_position(kp=kp, kv=kv)
-        # pushing down into a pile the arm gives way early (a UR5e's force stop); lifting it may pull harder
-        low = -bh.WRIST_PUSH_LIMIT_N if name == bh.WRIST_JOINTS[2] else -limit
-        act.forcerange, act.forcelimited = (low, limit), True
+        act.forcerange, act.forcelimited = force_range, True
 
     palm = wrist.add_body(name=bh.PALM_BODY, quat=_quat_x(np.pi), gravcomp=1.0)
     hx, hy, hz = bh.PALM_HALF_SIZE_M
