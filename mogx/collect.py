@@ -154,7 +154,8 @@ def _check_memory(run: RunConfig, batch: int) -> None:
                          f"({available / 2**30:.1f} GiB); use a smaller --batch")
 
 
-def _prepare_dir(out: Path, config: RunConfig, overwrite: bool) -> None:
+def _prepare_dir(out: Path, config: RunConfig, overwrite: bool, backend: str = "native") -> None:
+    """Makes DIR ready for `config` on `backend` (resolved: native or mjx), refusing another run's DIR."""
     try:
         out.mkdir(parents=True, exist_ok=True)
         probe = out / f".probe{os.getpid()}"
@@ -176,6 +177,9 @@ def _prepare_dir(out: Path, config: RunConfig, overwrite: bool) -> None:
             diff = [k for k in sorted(set(old_config) | set(new)) if old_config.get(k) != new.get(k)]
             what = f"another config (differs in: {', '.join(diff)})" if diff else "an older mogx (layout 1)"
             refusal = f"{out} holds a data set of {what}"
+        elif old.get("backend", backend) != backend:  # the backends do not give identical rows
+            refusal = (f"{out} was collected on the {old['backend']} backend and this run would use {backend} "
+                       f"(pass --backend {old['backend']} to resume)")
         elif any((out / "parts").glob("*.h5")) and not (out / "state").is_dir():
             # the run state lists the parts a resume keeps: without it every part would be dropped
             refusal = f"{out} has parts but no run state ({out / 'state'}); restore it"
@@ -188,7 +192,7 @@ def _prepare_dir(out: Path, config: RunConfig, overwrite: bool) -> None:
                 path = out / name
                 shutil.rmtree(path) if path.is_dir() else path.unlink(missing_ok=True)
     if not run_file.exists():
-        _atomic_write_text(run_file, json.dumps({"digest": config.digest(), "layout": LAYOUT,
+        _atomic_write_text(run_file, json.dumps({"digest": config.digest(), "layout": LAYOUT, "backend": backend,
                                                  "config": config.as_json()}, indent=1))
 
 
@@ -575,7 +579,7 @@ def main(argv=None) -> int:
             _check_memory(run, batch)
             out = Path(args.out or f"runs/{args.preset}")
             shards = _shards(args, batch)  # first: a bad --ray must not cost an --overwrite its data set
-            _prepare_dir(out, run, args.overwrite)
+            _prepare_dir(out, run, args.overwrite, shards.backend)
         except (UsageError, ValueError) as error:
             parser.error(str(error))  # exit status 2, before any work
         try:

@@ -160,6 +160,19 @@ def test_parts_without_their_run_state_or_a_broken_run_file_are_refused_and_unto
         assert sorted(p.name for p in (copy / "parts").iterdir()) == before
 
 
+def test_resuming_on_another_backend_is_refused(reference, tmp_path):
+    import shutil
+
+    from mogx import collect
+
+    copy = tmp_path / "copy"
+    shutil.copytree(reference, copy, symlinks=True)
+    run = collect._run_config(collect._parser().parse_args([*TINY, "--attempts", "12", "--batch", "4"]))
+    with pytest.raises(collect.UsageError, match="collected on the native backend and this run would use mjx"):
+        collect._prepare_dir(copy, run, overwrite=False, backend="mjx")
+    collect._prepare_dir(copy, run, overwrite=False, backend="native")  # the same backend resumes
+
+
 def test_unwritable_out_exits_2(tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("not a directory")
