@@ -1,13 +1,17 @@
 """MJX against MuJoCo C on this CPU, in physics steps/s on the same states, side by side in one run.
 
-    python benchmarks/mjx_cpu_steps.py [--n-objects 40] [--batch 8] [--steps 20]
+    python benchmarks/mjx_cpu_steps.py [--n-objects 40] [--batch 8] [--steps 20] [--caps none,128,64]
 
 The states: grasps' starting states (the settled pile, the hand above it, its
 controls), B of them. MJX: jit(vmap(scan of --steps mjx.step)), timed after its
 compile; C: mujoco.rollout on all threads, same states and controls, same steps.
 A grasp costs the same number of steps on both (mjx runs every grasp of a batch
 to the longest one's end, so its grasp throughput is this ratio or a little
-less). Writes benchmarks/results/mjx_cpu_steps.json.
+less). --caps also times MJX with its contact slots capped (the custom numerics
+max_geom_pairs = max_contact_points = N: MJX then keeps the N closest pairs of each
+collision function and the N deepest contacts of each condim), the lever that
+sizes MJX's constraint problem; MuJoCo C has ~90 contacts in these states. Writes
+benchmarks/results/mjx_cpu_steps.json.
 """
 
 import argparse
@@ -22,7 +26,7 @@ import numpy as np
 from mujoco import mjx
 
 from _common import add_scene_args, save
-from mogx.models.scene import SceneConfig
+from mogx.models.scene import SceneConfig, home_spec
 from mogx.rollout.config import GraspConfig
 from mogx.rollout.engine import GraspEngine
 from mogx.rollout.mjx_backend import use_compilation_cache
@@ -33,6 +37,7 @@ def main():
     add_scene_args(parser)
     parser.add_argument("--batch", type=int, default=8)
     parser.add_argument("--steps", type=int, default=20)
+    parser.add_argument("--caps", default="none", help="comma-separated contact caps to time, 'none' for uncapped")
     args = parser.parse_args()
     use_compilation_cache()
     engine = GraspEngine(SceneConfig(args.kind, args.size, args.n_objects), GraspConfig(), seed=0, backend="native")
@@ -41,16 +46,8 @@ def main():
     starts = [engine.initial_state(g, plan, schedule) for g in range(args.batch)]
     qpos, ctrl = np.stack([s[0] for s in starts]), np.stack([s[1] for s in starts])
 
-    mx, d0 = mjx.put_model(model), mjx.make_data(model)
-    run = jax.jit(jax.vmap(lambda q, c: jax.lax.scan(
-        lambda d, _: (mjx.step(mx, d), None), d0.replace(qpos=q, ctrl=c), None, length=args.steps)[0].qpos))
-    q, c = jp.asarray(qpos, d0.qpos.dtype), jp.asarray(ctrl, d0.ctrl.dtype)
-    start = time.perf_counter()
-    run(q, c).block_until_ready()
-    compile_and_first = time.perf_counter() - start
-    start = time.perf_counter()
-    run(q, c).block_until_ready()
-    mjx_s = time.perf_counter() - start
+    mjx_runs = {cap: _time_mjx(_capped(engine.scene, cap) if cap != "none" else model, qpos, ctrl, args.steps)
+                for cap in args.caps.split(",")}
 
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
     data = mujoco.MjData(model)
@@ -66,10 +63,34 @@ def main():
 
     steps = args.batch * args.steps
     result = dict(machine=f"{os.cpu_count()} CPU threads", scene=f"{args.kind} {args.size} x{args.n_objects}",
-                  batch=args.batch, steps=args.steps, mjx_compile_and_first_call_s=compile_and_first,
-                  mjx_steps_per_s=steps / mjx_s, c_steps_per_s=steps / c_s)
-    result["mjx_over_c"] = result["mjx_steps_per_s"] / result["c_steps_per_s"]
+                  batch=args.batch, steps=args.steps, c_steps_per_s=steps / c_s)
+    for cap, (compile_and_first, mjx_s) in mjx_runs.items():
+        suffix = "" if cap == "none" else f"_cap{cap}"
+        result[f"mjx{suffix}_compile_and_first_call_s"] = compile_and_first
+        result[f"mjx{suffix}_steps_per_s"] = steps / mjx_s
+        result[f"mjx{suffix}_over_c"] = steps / mjx_s / result["c_steps_per_s"]
     save("mjx_cpu_steps", result)
+
+
+def _capped(scene: SceneConfig, cap: str) -> mujoco.MjModel:
+    spec = home_spec(scene)
+    for name in ("max_geom_pairs", "max_contact_points"):
+        spec.add_numeric(name=name, data=[int(cap)])
+    return spec.compile()
+
+
+def _time_mjx(model, qpos, ctrl, n_steps) -> tuple[float, float]:
+    """(compile and first call s, a second call s) of jit(vmap(scan of n_steps mjx.step))."""
+    mx, d0 = mjx.put_model(model), mjx.make_data(model)
+    run = jax.jit(jax.vmap(lambda q, c: jax.lax.scan(
+        lambda d, _: (mjx.step(mx, d), None), d0.replace(qpos=q, ctrl=c), None, length=n_steps)[0].qpos))
+    q, c = jp.asarray(qpos, d0.qpos.dtype), jp.asarray(ctrl, d0.ctrl.dtype)
+    start = time.perf_counter()
+    run(q, c).block_until_ready()
+    compile_and_first = time.perf_counter() - start
+    start = time.perf_counter()
+    run(q, c).block_until_ready()
+    return compile_and_first, time.perf_counter() - start
 
 
 if __name__ == "__main__":

@@ -1,6 +1,7 @@
 """Physics levers: grasps/s against outcome, the same grasp ids under each setting, side by side in one run.
 
     python benchmarks/physics_levers.py [--grasps 64] [--kind sphere --size large] [--levers baseline,sleep,...]
+                                        [--name physics_levers]
 
 Each lever changes one thing from the defaults (solver iterations, timestep,
 MuJoCo's sleeping of bodies at rest, ...). For each: grasps/s, success rate,
@@ -42,6 +43,7 @@ LEVERS = {
     "elliptic_cones": ({}, _opt(cone=mujoco.mjtCone.mjCONE_ELLIPTIC)),
     "timestep_4ms": ({"timestep_s": 0.004}, None),
     "timestep_4ms_iterations_20": ({"timestep_s": 0.004}, _opt(iterations=20, ls_iterations=20)),
+    "no_early_end": ({"early_end": False}, None),  # every grasp runs its whole lift and hold
 }
 
 
@@ -64,6 +66,7 @@ def main():
     add_scene_args(parser)
     parser.add_argument("--batch", type=int, default=64)
     parser.add_argument("--levers", default=",".join(LEVERS))
+    parser.add_argument("--name", default="physics_levers", help="results file: benchmarks/results/NAME.json")
     args = parser.parse_args()
     scene = SceneConfig(args.kind, args.size, args.n_objects)
     ids = np.arange(args.grasps)
@@ -82,7 +85,7 @@ def main():
         print(f"{name:28s} {entry['grasps_per_s']:5.2f} grasps/s  success {entry['success_rate']:6.1%}  "
               f"mean held {entry['mean_held']:.2f}  held {entry['held_hist']}  flipped {flipped}/{args.grasps}  "
               f"diverged {entry['diverged']}", flush=True)
-    save("physics_levers", dict(kind=args.kind, size=args.size, n_objects=args.n_objects, grasps=args.grasps,
+    save(args.name, dict(kind=args.kind, size=args.size, n_objects=args.n_objects, grasps=args.grasps,
                                 batch=args.batch, levers=table), show=False)
 
 

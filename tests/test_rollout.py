@@ -85,6 +85,35 @@ def test_native_outcomes_do_not_depend_on_batch(engine):
     assert not by_four["diverged"].any()
 
 
+def test_early_end_changes_no_outcome():
+    """Ending a grasp once nothing can be held saves ticks of empty grasps only: the same ids
+    run to their t_end give the same held sets and thrown counts, and holding grasps run in full.
+    (The default routine on 40 large spheres: grasps 0-7 hold 0 to 2.)"""
+    scene, ids = SceneConfig("sphere", "large"), np.arange(8)
+    early = GraspEngine(scene, GraspConfig(), seed=0, backend="native", batch_size=8).run(ids)
+    full = GraspEngine(scene, GraspConfig(early_end=False), seed=0, backend="native", batch_size=8).run(ids)
+    for field in ("held_mask", "held_count", "thrown_count"):
+        np.testing.assert_array_equal(early[field], full[field], err_msg=field)
+    np.testing.assert_array_equal(full["n_ticks"], full["t_end"])
+    holding = early["held_count"] > 0
+    assert holding.any() and (~holding).any(), early["held_count"]
+    np.testing.assert_array_equal(early["n_ticks"][holding], early["t_end"][holding])
+    assert (early["n_ticks"][~holding] < early["t_end"][~holding]).any()
+
+
+def test_outcome_is_decided_only_when_the_hand_is_clear_and_nothing_moves():
+    config = GraspConfig()
+    schedule = policy.Schedule(*(np.array([v]) for v in (0.3, 0.1, 0.4, 10, 40, 60, 70)))
+    decided = lambda ticks, bottom, top, speed: bool(policy.outcome_decided(
+        config, schedule, np.array([ticks]), np.array([bottom]), np.array([top]), np.array([speed]))[0])
+    assert decided(45, 0.20, 0.15, 0.0)
+    assert not decided(40, 0.20, 0.15, 0.0), "still closing"
+    assert not decided(45, 0.155, 0.15, 0.0), "an object within the margin below the hand"
+    assert not decided(45, 0.20, 0.15, 0.1), "an object in flight"
+    assert not policy.outcome_decided(dataclasses.replace(config, early_end=False), schedule, np.array([45]),
+                                      np.array([0.2]), np.array([0.15]), np.array([0.0]))[0]
+
+
 def test_replay_reproduces_the_held_set(engine):
     rows = engine.run([3, 11])
     again = engine.replay(11)
@@ -191,6 +220,7 @@ def test_backend_names():
     (dict(control_tick_s=0.041), "control_tick_s"), (dict(stop="poisson"), "stop"),
     (dict(stop_ticks=(20, 10)), "stop_ticks"), (dict(spread_range_rad=(0, 4)), "spread_range_rad"),
     (dict(hold_s=-1), "hold_s"), (dict(n_piles=0), "n_piles"), (dict(step_deg=0), "step_deg"),
+    (dict(early_end=1), "early_end"),
 ])
 def test_bad_grasp_config_names_the_field(kwargs, field):
     with pytest.raises(ValueError, match=f"GraspConfig.{field}"):

@@ -54,6 +54,9 @@ class GraspConfig:
     # evaluation
     held_margin_m: float = 0.02  # a held object's centre is this far above the rim
     held_radius_m: float = 0.25  # and this close to the palm
+    # end a grasp early once nothing can be held any more (policy.outcome_decided); saves the
+    # rest of the lift and hold of empty grasps, and changes no held count (docs/rollout.md)
+    early_end: bool = True
     # settled piles a grasp draws its start from
     n_piles: int = 8
 
@@ -84,6 +87,8 @@ class GraspConfig:
         _scalar_field("hold_s", self.hold_s, 0.0, 10.0, "s")
         _scalar_field("held_margin_m", self.held_margin_m, 0.0, 0.5, "m")
         _scalar_field("held_radius_m", self.held_radius_m, 0.05, 1.0, "m")
+        if not isinstance(self.early_end, bool):
+            raise ValueError(f"GraspConfig.early_end must be True or False, got {self.early_end!r}")
         if not (isinstance(self.n_piles, int) and 1 <= self.n_piles <= 1024):
             raise ValueError(f"GraspConfig.n_piles must be an integer in [1, 1024], got {self.n_piles!r}")
 

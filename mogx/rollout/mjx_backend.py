@@ -2,7 +2,8 @@
 
 One compiled function per scene configuration runs a whole batch of grasps for a
 fixed number of ticks (the longest any grasp of the scene can take); a grasp
-that has ended is frozen, so it holds for exactly as long as on `native`. The
+that has ended (at t_end, or early once its outcome is decided) is frozen, so
+it runs for exactly as many ticks as on `native`. The
 final states come back to the host and are evaluated by the same numpy code as
 on `native`, after an mj_forward in MuJoCo C. Batches are sharded over all JAX
 devices where there are several.
@@ -20,6 +21,7 @@ from mujoco import mjx
 from mogx.models.scene import cache_dir
 from mogx.rollout import policy
 from mogx.rollout.evaluate import evaluate
+from mogx.rollout.scene_state import clearance
 
 
 def _diverged(d) -> jax.Array:
@@ -56,21 +58,26 @@ class MjxRunner:
             return mjx.step(mx, d), None
 
         def tick(carry, t):
-            d, target, before, bad = carry
+            d, target, before, bad, over, ticks = carry
             wrist, spread, target = policy.tick_controls(config, key, plan, schedule, t, target)
             ctrl = d.ctrl.at[layout.wrist_ctrl].set(wrist).at[layout.finger_ctrl].set(target)
             ctrl = ctrl.at[layout.spread_ctrl].set(spread)
             stepped, _ = jax.lax.scan(substep, d.replace(ctrl=ctrl), None, length=config.substeps)
-            active = (t < schedule.t_end) & ~bad
+            active = (t < schedule.t_end) & ~bad & ~over
             bad = bad | (active & _diverged(stepped))
             d = jax.tree_util.tree_map(lambda new, old: jp.where(active, new, old), stepped, d)
+            ticks = ticks + active
             before = jp.where(active & (t == schedule.t_close_end - 1), d.qpos[hand_qpos], before)
-            return (d, target, before, bad), None
+            decided = policy.outcome_decided(config, schedule, t + 1,
+                                             *clearance(layout, self.engine.model, stepped.geom_xpos[:, 2],
+                                                       stepped.geom_xmat.reshape(-1, 9), stepped.qvel))
+            over = over | (active & decided)
+            return (d, target, before, bad, over, ticks), None
 
         init = (d, jp.full(3, config.preshape_rad, d.qpos.dtype), jp.zeros(len(layout.hand_qpos), d.qpos.dtype),
-                jp.asarray(False))
-        (d, target, before, bad), _ = jax.lax.scan(tick, init, jp.arange(self.n_ticks))
-        return d, target, before, bad
+                jp.asarray(False), jp.asarray(False), jp.asarray(0))
+        (d, target, before, bad, _, ticks), _ = jax.lax.scan(tick, init, jp.arange(self.n_ticks))
+        return d, target, before, bad, ticks
 
     def _width(self, batch_size: int, n: int) -> int:
         n_dev = len(jax.devices())
@@ -108,14 +115,14 @@ class MjxRunner:
             real = np.arange(start, min(start + width, n))
             idx = np.concatenate([real, np.full(width - len(real), real[-1])])  # pad: one compiled shape
             args = self._batch_args(planned, idx)
-            final, target, before, bad = self._rollout(self.mx, *args)
+            final, target, before, bad, ticks = self._rollout(self.mx, *args)
             target = np.asarray(target, np.float64)
             qpos, qvel, ctrl = (np.asarray(a, np.float64) for a in (final.qpos, final.qvel, final.ctrl))
-            before, bad = np.asarray(before, np.float64), np.asarray(bad)
+            before, bad, ticks = np.asarray(before, np.float64), np.asarray(bad), np.asarray(ticks)
             for i in range(len(real)):
                 g = real[i]
-                t_end = int(schedule["t_end"][g])
-                record = dict(diverged=bool(bad[i]), joint_angles=before[i], n_ticks=t_end, finger_target_final=target[i])
+                record = dict(diverged=bool(bad[i]), joint_angles=before[i], n_ticks=int(ticks[i]),
+                              finger_target_final=target[i])
                 if bad[i]:
                     record.update(engine.empty_outcome())
                 else:

@@ -11,8 +11,9 @@ import mujoco
 import mujoco.batch
 import numpy as np
 
+from mogx.rollout import policy
 from mogx.rollout.evaluate import evaluate
-from mogx.rollout.scene_state import diverged
+from mogx.rollout.scene_state import clearance, diverged
 
 
 def run(engine, planned, batch_size: int, nthread: int = 0, on_done=None) -> list[dict]:
@@ -22,7 +23,8 @@ def run(engine, planned, batch_size: int, nthread: int = 0, on_done=None) -> lis
     n = len(keys)
     slots = min(batch_size, n)
     batch = mujoco.batch.Batch(model, slots, nthread, persistent=True)
-    qpos, qvel, ctrl, qacc = (batch.bind(f) for f in ("qpos", "qvel", "ctrl", "qacc"))
+    qpos, qvel, ctrl, qacc, geom_xpos, geom_xmat = (
+        batch.bind(f) for f in ("qpos", "qvel", "ctrl", "qacc", "geom_xpos", "geom_xmat"))
     warnings = batch.warning
 
     grasp_of_slot = np.full(slots, -1)  # index into grasp_ids
@@ -71,7 +73,11 @@ def run(engine, planned, batch_size: int, nthread: int = 0, on_done=None) -> lis
         bad[active] |= diverged(qpos[active], qvel[active], qacc[active]) | (warnings[active, :, 0].sum(1) > 0)
         closing_done = active[tick[active] == slot_sched["t_close_end"][active]]
         joints_before[closing_done] = qpos[closing_done][:, layout.hand_qpos]
-        finished = active[(tick[active] >= slot_sched["t_end"][active]) | bad[active]]
+        sched_active = policy.Schedule(**{f: v[active] for f, v in slot_sched.items()})
+        decided = policy.outcome_decided(config, sched_active, tick[active],
+                                         *clearance(layout, model, geom_xpos[active][..., 2],
+                                                             geom_xmat[active], qvel[active]))
+        finished = active[(tick[active] >= slot_sched["t_end"][active]) | bad[active] | decided]
         for slot in finished:
             g = grasp_of_slot[slot]
             record = dict(diverged=bool(bad[slot]), joint_angles=joints_before[slot].copy(), n_ticks=int(tick[slot]),

@@ -10,6 +10,7 @@ Phases of one grasp, in control ticks from its start:
   [t_descend, t_close_end)  wrist holds; each finger target takes a random-walk step
   [t_close_end, t_lift_end) wrist target rises at lift_speed to the lift height
   [t_lift_end, t_end)       hold still; then the grasp is evaluated
+A grasp may end before t_end once its outcome is decided (outcome_decided).
 """
 
 from typing import NamedTuple
@@ -22,6 +23,8 @@ from mogx.models import barrett_constants as bh
 from mogx.rollout.config import GraspConfig
 
 DESCEND_SETTLE_TICKS = 3  # ticks at the goal before closing, for the wrist servo to arrive
+CLEAR_MARGIN_M = 0.01  # the hand's lowest point above every object's top, to count as clear
+RESTING_SPEED_M_S = 0.05  # every object slower than this: none is in flight
 
 
 class GraspPlan(NamedTuple):
@@ -126,3 +129,12 @@ def tick_controls(config: GraspConfig, key, plan: GraspPlan, schedule: Schedule,
     finger_target = jp.where(closing, stepped, finger_target)
     wrist = jp.stack([plan.x_m, plan.y_m, z, plan.yaw_rad])
     return wrist, plan.spread_rad, finger_target
+
+
+def outcome_decided(config: GraspConfig, schedule: Schedule, ticks_done, hand_bottom_z, objects_top_z,
+                    objects_speed):
+    """Whether a lifting grasp can end now: the hand is clear above every object and none moves,
+    so nothing can be held any more and the outcome (none held) cannot change. Inputs come from
+    scene_state.clearance (objects by bounding sphere, so the test errs towards going on)."""
+    return (config.early_end & (ticks_done > schedule.t_close_end)
+            & (hand_bottom_z > objects_top_z + CLEAR_MARGIN_M) & (objects_speed < RESTING_SPEED_M_S))

@@ -6,6 +6,7 @@ import mujoco
 import numpy as np
 
 from mogx.models import barrett_constants as bh
+from mogx.models.barrett import OBJECT_BIT
 from mogx.models.scene import SceneConfig, object_body_names, object_qpos_slice
 
 
@@ -24,6 +25,8 @@ class SceneLayout:
     finger_ctrl: np.ndarray  # (3,)
     spread_ctrl: int
     object_bodies: np.ndarray  # (n,)
+    hand_geoms: np.ndarray  # the hand's collision geoms
+    object_geoms: np.ndarray
     object_qpos: slice
     object_dof: slice
     tactile_adr: np.ndarray  # (96,)
@@ -52,6 +55,9 @@ class SceneLayout:
             finger_ctrl=np.array([model.actuator(n).id for n in bh.FINGER_ACTUATORS]),
             spread_ctrl=model.actuator(bh.SPREAD_ACTUATOR).id,
             object_bodies=np.array([model.body(n).id for n in object_body_names(config.n_objects)]),
+            hand_geoms=np.array([g for g in range(model.ngeom) if model.geom(g).name.startswith("bh_")
+                                 and model.geom_contype[g]]),
+            object_geoms=np.flatnonzero(model.geom_contype == OBJECT_BIT),
             object_qpos=object_qpos_slice(model),
             object_dof=slice(first_obj_dof, model.nv),
             tactile_adr=np.array(tactile),
@@ -110,3 +116,17 @@ def diverged(qpos: np.ndarray, qvel: np.ndarray, qacc: np.ndarray) -> np.ndarray
     """Per row: non-finite or |x| > 1e10 anywhere in qpos, qvel or qacc."""
     bad = lambda a: ~np.isfinite(a).all(axis=-1) | (np.abs(np.nan_to_num(a, nan=0.0)) > 1e10).any(axis=-1)
     return bad(qpos) | bad(qvel) | bad(qacc)
+
+
+def clearance(layout: SceneLayout, model, geom_z, geom_xmat, qvel):
+    """(lowest point of the hand, highest object top, fastest object's speed), from geom centre
+    heights (..., ngeom), orientations (..., ngeom, 9) and qvel (..., nv); numpy or JAX arrays alike.
+    The hand's links are boxes, so their lowest corners are exact; objects count by bounding sphere."""
+    hand = layout.hand_geoms
+    vertical = geom_xmat[..., hand, 6:9]  # the world z row of each box's rotation
+    half = model.geom_size[hand]
+    hand_bottom = (geom_z[..., hand] - (abs(vertical) * half).sum(axis=-1)).min(axis=-1)
+    objects_top = (geom_z[..., layout.object_geoms] + model.geom_rbound[layout.object_geoms]).max(axis=-1)
+    v = qvel[..., layout.object_dof]
+    v = v.reshape(v.shape[:-1] + (layout.n_objects, 6))[..., :3]
+    return hand_bottom, objects_top, ((v * v).sum(axis=-1) ** 0.5).max(axis=-1)
