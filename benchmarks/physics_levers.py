@@ -67,24 +67,34 @@ def main():
     parser.add_argument("--batch", type=int, default=64)
     parser.add_argument("--levers", default=",".join(LEVERS))
     parser.add_argument("--name", default="physics_levers", help="results file: benchmarks/results/NAME.json")
+    parser.add_argument("--repeats", type=int, default=1, help="run the levers this many times, interleaved; "
+                        "timings are medians (outcomes are deterministic)")
     args = parser.parse_args()
     scene = SceneConfig(args.kind, args.size, args.n_objects)
     ids = np.arange(args.grasps)
-    table, base = {}, None
-    for name in args.levers.split(","):
+    names = args.levers.split(",")
+    for name in names:
         if name not in LEVERS:
             parser.error(f"unknown lever {name!r}; valid levers: {', '.join(LEVERS)}")
-        rows, seconds, steps = run_lever(name, scene, ids, args.batch)
+    runs = {name: [] for name in names}
+    for _ in range(args.repeats):  # interleaved, so that the machine's drift hits every lever alike
+        for name in names:
+            runs[name].append(run_lever(name, scene, ids, args.batch))
+    table, base = {}, None
+    for name in names:
+        rows, _, steps = runs[name][0]
+        seconds = float(np.median([r[1] for r in runs[name]]))
         base = rows if base is None else base
         flipped = int((rows["success"] != base["success"]).sum())
         entry = dict(grasps_per_s=args.grasps / seconds, physics_steps_per_s=steps / seconds,
             success_rate=float(rows["success"].mean()), mean_held=float(rows["held_count"].mean()),
             held_hist=np.bincount(rows["held_count"], minlength=6).tolist(), diverged=int(rows["diverged"].sum()),
-            thrown_out=int(rows["thrown_count"].sum()), success_flipped_vs_first=flipped, seconds=seconds)
+            thrown_out=int(rows["thrown_count"].sum()), success_flipped_vs_first=flipped, seconds=seconds,
+            physics_steps=steps, repeats=args.repeats)
         table[name] = entry
         print(f"{name:28s} {entry['grasps_per_s']:5.2f} grasps/s  success {entry['success_rate']:6.1%}  "
               f"mean held {entry['mean_held']:.2f}  held {entry['held_hist']}  flipped {flipped}/{args.grasps}  "
-              f"diverged {entry['diverged']}", flush=True)
+              f"steps {steps}  diverged {entry['diverged']}", flush=True)
     save(args.name, dict(kind=args.kind, size=args.size, n_objects=args.n_objects, grasps=args.grasps,
                                 batch=args.batch, levers=table), show=False)
 
