@@ -3,10 +3,12 @@
 import json
 from pathlib import Path
 
+from mogx.models.scene import SceneConfig
+
 RESULTS = Path(__file__).parent / "results"
 
 
-def add_scene_args(parser, n_objects: int = 40) -> None:
+def add_scene_args(parser, n_objects: int = SceneConfig.n_objects) -> None:
     parser.add_argument("--kind", default="sphere")
     parser.add_argument("--size", default="large")
     parser.add_argument("--n-objects", type=int, default=n_objects)

@@ -43,6 +43,8 @@ LEVERS = {
     "elliptic_cones": ({}, _opt(cone=mujoco.mjtCone.mjCONE_ELLIPTIC)),
     "timestep_4ms": ({"timestep_s": 0.004}, None),
     "timestep_4ms_iterations_20": ({"timestep_s": 0.004}, _opt(iterations=20, ls_iterations=20)),
+    "solver_cg": ({}, _opt(solver=mujoco.mjtSolver.mjSOL_CG)),
+    "solver_pgs": ({}, _opt(solver=mujoco.mjtSolver.mjSOL_PGS)),
     "no_early_end": ({"early_end": False}, None),  # every grasp runs its whole lift and hold
 }
 

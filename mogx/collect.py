@@ -87,7 +87,8 @@ def _parser() -> argparse.ArgumentParser:
     goal.add_argument("--attempts", type=int, help="per kind and size, exactly N attempts")
     p.add_argument("--max-attempts", type=int,
                    help="with --successes: stop a kind and size after N attempts (default 100 x successes)")
-    p.add_argument("--n-objects", type=int, default=40, help=f"objects per bin {N_OBJECTS_RANGE} (default 40)")
+    p.add_argument("--n-objects", type=int, default=SceneConfig.n_objects,
+                   help=f"objects per bin {N_OBJECTS_RANGE} (default {SceneConfig.n_objects})")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--backend", default="auto", help=f"one of: {', '.join(BACKENDS)}")
     p.add_argument("--batch", type=int, default=64, help="grasps simulated at once (default 64)")

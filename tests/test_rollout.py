@@ -88,7 +88,7 @@ def test_native_outcomes_do_not_depend_on_batch(engine):
 def test_early_end_changes_no_outcome():
     """Ending a grasp once nothing can be held saves ticks of empty grasps only: the same ids
     run to their t_end give the same held sets and thrown counts, and holding grasps run in full.
-    (The default routine on 40 large spheres: grasps 0-7 hold 0 to 2.)"""
+    (The default routine on 50 large spheres: grasps 0-7 hold 0 to 3.)"""
     scene, ids = SceneConfig("sphere", "large"), np.arange(8)
     early = GraspEngine(scene, GraspConfig(), seed=0, backend="native", batch_size=8).run(ids)
     full = GraspEngine(scene, GraspConfig(early_end=False), seed=0, backend="native", batch_size=8).run(ids)
@@ -246,7 +246,7 @@ def test_config_json_round_trip():
 
 def test_default_routine_picks_several_large_spheres():
     """Regression guard for the grasp itself: on the defaults, grasps 0-7 of seed 0 on a pile
-    of 40 large spheres (measured: ids 1 and 6 hold two) pick objects, and some pick two or more."""
+    of 50 large spheres (measured: ids 1-4 hold two or three) pick objects, and some pick two or more."""
     engine = GraspEngine(SceneConfig("sphere", "large"), GraspConfig(), seed=0, backend="native", batch_size=8)
     rows = engine.run(np.arange(8))
     assert not rows["diverged"].any()

@@ -22,7 +22,7 @@ def _parser() -> argparse.ArgumentParser:
         p = sub.add_parser(name, help=help_text)
         p.add_argument("--object", default="sphere", help=f"one of: {', '.join(objects.OBJECT_KINDS)}")
         p.add_argument("--size", default=None, help="small or large (basic shapes), real (everyday objects)")
-        p.add_argument("--n-objects", type=int, default=40, help=f"objects in the bin, {N_OBJECTS_RANGE}")
+        p.add_argument("--n-objects", type=int, default=SceneConfig.n_objects, help=f"objects in the bin, {N_OBJECTS_RANGE}")
         p.add_argument("--seed", type=int, default=0, help="seed of the dropped pile")
         p.add_argument("--out", required=True, help="output file")
         if name == "render":

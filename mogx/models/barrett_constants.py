@@ -82,7 +82,10 @@ STRAIN_SENSORS = ("bh_f1_strain", "bh_f2_strain", "bh_f3_strain")
 WRIST_KP_N_PER_M = 2000.0
 WRIST_KV_N_S_PER_M = 130.0  # about critical for the 2.2 kg carriage and hand
 WRIST_FORCE_LIMIT_N = 25.0
-WRIST_PUSH_LIMIT_N = 8.0  # downwards, beyond the weight the arm carries
+# Downwards, beyond the weight the arm carries: a guarded move's contact threshold, well under
+# a UR5e's default 150 N protective force limit. 20 N rather than 8 N: measured, twice the
+# two-object grasps on large spheres (docs/rollout.md, "How the defaults were chosen").
+WRIST_PUSH_LIMIT_N = 20.0
 WRIST_YAW_KP = 50.0
 WRIST_YAW_KV = 2.0
 WRIST_YAW_TORQUE_LIMIT_NM = 5.0

@@ -61,7 +61,7 @@ class SceneConfig:
     """What a scene is made of: which objects, how many, in which bin."""
     kind: str = "sphere"
     size: str = "large"
-    n_objects: int = 40
+    n_objects: int = 50  # the brief's fullest bin: a deeper pile holds more in the hand (measured)
     bin: BinConfig = BinConfig()
     timestep_s: float = 0.002
 

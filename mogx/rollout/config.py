@@ -39,7 +39,7 @@ class GraspConfig:
     spread_range_rad: tuple = (0.0, math.pi)
     preshape_rad: float = 1.2  # finger flexion while approaching: a claw that enters the pile (measured best)
     # descent: the palm is aimed this far below the pile's top (the wrist force bounds the push)
-    depth_range_m: tuple = (0.03, 0.07)
+    depth_range_m: tuple = (0.05, 0.09)
     descend_speed_m_s: float = 0.15
     # closing: the biased random walk of the paper
     p_flex: float = 0.7
