@@ -141,7 +141,7 @@ def test_forced_divergence_is_flagged_and_the_batch_goes_on(engine, monkeypatch)
 
 
 # --- held-object evaluation on hand-built states -------------------------------------------
-def _hand_built(engine, object_positions, object_velocity=None, hand_z=0.45):
+def _hand_built(engine, object_positions, object_velocity=None, hand_z=0.45, outside_at_start=None):
     model, layout = engine.model, engine.layout
     data = mujoco.MjData(model)
     data.qpos[:] = engine.piles[0]
@@ -155,7 +155,7 @@ def _hand_built(engine, object_positions, object_velocity=None, hand_z=0.45):
     for i, v in (object_velocity or {}).items():
         data.qvel[layout.object_dof.start + 6 * i: layout.object_dof.start + 6 * i + 3] = v
     mujoco.mj_forward(model, data)
-    return evaluate(model, data, layout, engine.config)
+    return evaluate(model, data, layout, engine.config, outside_at_start)
 
 
 def test_objects_left_in_the_bin_are_not_held(engine):
@@ -166,6 +166,15 @@ def test_objects_left_in_the_bin_are_not_held(engine):
 def test_objects_on_the_floor_outside_the_bin_are_thrown_out(engine):
     result = _hand_built(engine, {0: (0.25, 0.0, 0.017), 1: (-0.1, -0.3, 0.017)})
     assert result["thrown_count"] == 2 and result["held_count"] == 0
+
+
+def test_an_object_outside_the_bin_from_the_start_is_not_thrown_out(engine):
+    """A settled pile can leave an object on a wall's top; grasps from it did not throw it."""
+    outside_at_start = np.zeros(engine.layout.n_objects, bool)
+    outside_at_start[1] = True
+    result = _hand_built(engine, {0: (0.25, 0.0, 0.017), 1: (-0.1, -0.3, 0.017)}, outside_at_start=outside_at_start)
+    assert result["thrown_count"] == 1
+    np.testing.assert_array_equal(engine.pile_outside, np.zeros((len(engine.piles), engine.layout.n_objects), bool))
 
 
 def test_objects_against_the_palm_are_held_with_palm_contact(engine):

@@ -1,7 +1,8 @@
 """What a finished grasp holds, and how: from one MjData after the hold (numpy).
 
 An object is thrown out when, not held, its centre is outside the bin's inner
-square (on the floor around the bin, or on a wall's top).
+square (on the floor around the bin, or on a wall's top) and was inside it when
+the grasp started (a settled pile may have left one on a wall's top already).
 
 An object is held when, after the hold, its centre is above the bin's rim by
 `held_margin_m`, within `held_radius_m` of the palm, and it moves with the hand
@@ -21,7 +22,7 @@ import numpy as np
 
 from mogx.models import barrett_constants as bh
 from mogx.rollout.config import GraspConfig
-from mogx.rollout.scene_state import SceneLayout
+from mogx.rollout.scene_state import SceneLayout, outside_bin
 
 HELD_SPEED_M_S = 0.2
 TIP_LENGTH_M = 0.015
@@ -62,8 +63,10 @@ def _contact_bit(model, data, contact, geom: int, kind: str, k: int) -> int:
     return finger_bit(k, kind)
 
 
-def evaluate(model: mujoco.MjModel, data: mujoco.MjData, layout: SceneLayout, config: GraspConfig) -> dict:
-    """Outcome fields of one grasp from its final state (mj_forward must have run)."""
+def evaluate(model: mujoco.MjModel, data: mujoco.MjData, layout: SceneLayout, config: GraspConfig,
+             outside_at_start: np.ndarray | None = None) -> dict:
+    """Outcome fields of one grasp from its final state (mj_forward must have run);
+    outside_at_start: per object, outside the bin when the grasp started (default: none was)."""
     n = layout.n_objects
     pos = data.xpos[layout.object_bodies]
     obj_vel = data.qvel[layout.object_dof].reshape(n, 6)[:, :3]
@@ -86,7 +89,9 @@ def evaluate(model: mujoco.MjModel, data: mujoco.MjData, layout: SceneLayout, co
             if obj is not None and int(geom) in hand_parts:
                 kind, k = hand_parts[int(geom)]
                 contact_parts[obj] |= np.uint16(1 << _contact_bit(model, data, c, int(geom), kind, k))
-    thrown_out = ~held & (np.abs(pos[:, :2]) > layout.bin_half_inner_m).any(1)
+    thrown_out = ~held & outside_bin(layout, pos)
+    if outside_at_start is not None:
+        thrown_out &= ~outside_at_start
     held_touching = touching & held[:, None] & held[None, :]
     # a held object's pose in the palm frame (bh_palm: origin at the wrist plane, z towards the fingers)
     palm_quat = np.zeros(4)

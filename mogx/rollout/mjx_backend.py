@@ -128,7 +128,7 @@ class MjxRunner:
                 else:
                     data.qpos[:], data.qvel[:], data.ctrl[:] = qpos[i], qvel[i], ctrl[i]
                     mujoco.mj_forward(model, data)
-                    record.update(evaluate(model, data, layout, config))
+                    record.update(evaluate(model, data, layout, config, engine.pile_outside[plan["pile"][g]]))
                 records.append(record)
                 if on_done is not None:
                     on_done(record, None if bad[i] else data)

@@ -88,7 +88,7 @@ def run(engine, planned, batch_size: int, nthread: int = 0, on_done=None) -> lis
             else:
                 data = batch.get_data(int(slot))
                 mujoco.mj_forward(model, data)
-                record.update(evaluate(model, data, layout, config))
+                record.update(evaluate(model, data, layout, config, engine.pile_outside[plan["pile"][g]]))
             records[g] = record
             grasp_of_slot[slot] = -1
             if on_done is not None:

@@ -112,6 +112,11 @@ def initial_state(layout: SceneLayout, model, pile_qpos: np.ndarray, plan_row: d
     return qpos, ctrl
 
 
+def outside_bin(layout: SceneLayout, object_pos: np.ndarray) -> np.ndarray:
+    """Per object (rows of (..., n, 3) centres), whether its centre lies outside the bin's inner square."""
+    return (np.abs(object_pos[..., :2]) > layout.bin_half_inner_m).any(axis=-1)
+
+
 def diverged(qpos: np.ndarray, qvel: np.ndarray, qacc: np.ndarray) -> np.ndarray:
     """Per row: non-finite or |x| > 1e10 anywhere in qpos, qvel or qacc."""
     bad = lambda a: ~np.isfinite(a).all(axis=-1) | (np.abs(np.nan_to_num(a, nan=0.0)) > 1e10).any(axis=-1)
