@@ -1,5 +1,6 @@
 """What the benchmark scripts share: the scene options and how a result is printed and saved."""
 
+import argparse
 import json
 from pathlib import Path
 
@@ -12,6 +13,17 @@ def add_scene_args(parser, n_objects: int = SceneConfig.n_objects) -> None:
     parser.add_argument("--kind", default="sphere")
     parser.add_argument("--size", default="large")
     parser.add_argument("--n-objects", type=int, default=n_objects)
+
+
+def positive_int(text: str) -> int:
+    """argparse type: an integer >= 1 (a count), with an error naming the bad value."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number >= 1")
+    return value
 
 
 def save(name: str, result: dict, show: bool = True) -> Path:

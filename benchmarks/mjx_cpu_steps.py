@@ -25,7 +25,7 @@ import mujoco.rollout
 import numpy as np
 from mujoco import mjx
 
-from _common import add_scene_args, save
+from _common import add_scene_args, positive_int, save
 from mogx.models.scene import SceneConfig, home_spec
 from mogx.rollout.config import GraspConfig
 from mogx.rollout.engine import GraspEngine
@@ -35,9 +35,10 @@ from mogx.rollout.mjx_backend import use_compilation_cache
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     add_scene_args(parser)
-    parser.add_argument("--batch", type=int, default=8)
-    parser.add_argument("--steps", type=int, default=20)
-    parser.add_argument("--caps", default="none", help="comma-separated contact caps to time, 'none' for uncapped")
+    parser.add_argument("--batch", type=positive_int, default=8)
+    parser.add_argument("--steps", type=positive_int, default=20)
+    parser.add_argument("--caps", type=_caps, default="none",
+                        help="comma-separated contact caps to time: whole numbers >= 1, or 'none' for uncapped")
     args = parser.parse_args()
     use_compilation_cache()
     engine = GraspEngine(SceneConfig(args.kind, args.size, args.n_objects), GraspConfig(), seed=0, backend="native")
@@ -47,7 +48,7 @@ def main():
     qpos, ctrl = np.stack([s[0] for s in starts]), np.stack([s[1] for s in starts])
 
     mjx_runs = {cap: _time_mjx(_capped(engine.scene, cap) if cap != "none" else model, qpos, ctrl, args.steps)
-                for cap in args.caps.split(",")}
+                for cap in args.caps}
 
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
     data = mujoco.MjData(model)
@@ -70,6 +71,15 @@ def main():
         result[f"mjx{suffix}_steps_per_s"] = steps / mjx_s
         result[f"mjx{suffix}_over_c"] = steps / mjx_s / result["c_steps_per_s"]
     save("mjx_cpu_steps", result)
+
+
+def _caps(text: str) -> list[str]:
+    """argparse type of --caps: 'none' or counts >= 1, comma-separated."""
+    caps = text.split(",")
+    for cap in caps:
+        if cap != "none":
+            positive_int(cap)  # raises argparse.ArgumentTypeError naming the bad cap
+    return caps
 
 
 def _capped(scene: SceneConfig, cap: str) -> mujoco.MjModel:

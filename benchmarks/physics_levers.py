@@ -17,7 +17,7 @@ import time
 import mujoco
 import numpy as np
 
-from _common import add_scene_args, save
+from _common import add_scene_args, positive_int, save
 from mogx.models.scene import SceneConfig
 from mogx.rollout.config import GraspConfig
 from mogx.rollout.engine import GraspEngine
@@ -64,12 +64,12 @@ def run_lever(name, scene, ids, batch):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--grasps", type=int, default=64)
+    parser.add_argument("--grasps", type=positive_int, default=64)
     add_scene_args(parser)
-    parser.add_argument("--batch", type=int, default=64)
+    parser.add_argument("--batch", type=positive_int, default=64)
     parser.add_argument("--levers", default=",".join(LEVERS))
     parser.add_argument("--name", default="physics_levers", help="results file: benchmarks/results/NAME.json")
-    parser.add_argument("--repeats", type=int, default=1, help="run the levers this many times, interleaved; "
+    parser.add_argument("--repeats", type=positive_int, default=1, help="run the levers this many times, interleaved; "
                         "timings are medians (outcomes are deterministic)")
     args = parser.parse_args()
     scene = SceneConfig(args.kind, args.size, args.n_objects)

@@ -102,15 +102,14 @@ def test_early_end_changes_no_outcome():
 
 
 def test_outcome_is_decided_only_when_the_hand_is_clear_and_nothing_moves():
-    config = GraspConfig()
-    schedule = policy.Schedule(*(np.array([v]) for v in (0.3, 0.1, 0.4, 10, 40, 60, 70)))
+    config, t_close_end = GraspConfig(), np.array([40])
     decided = lambda ticks, bottom, top, speed: bool(policy.outcome_decided(
-        config, schedule, np.array([ticks]), np.array([bottom]), np.array([top]), np.array([speed]))[0])
+        config, t_close_end, np.array([ticks]), np.array([bottom]), np.array([top]), np.array([speed]))[0])
     assert decided(45, 0.20, 0.15, 0.0)
     assert not decided(40, 0.20, 0.15, 0.0), "still closing"
     assert not decided(45, 0.155, 0.15, 0.0), "an object within the margin below the hand"
     assert not decided(45, 0.20, 0.15, 0.1), "an object in flight"
-    assert not policy.outcome_decided(dataclasses.replace(config, early_end=False), schedule, np.array([45]),
+    assert not policy.outcome_decided(dataclasses.replace(config, early_end=False), t_close_end, np.array([45]),
                                       np.array([0.2]), np.array([0.15]), np.array([0.0]))[0]
 
 
@@ -175,6 +174,28 @@ def test_an_object_outside_the_bin_from_the_start_is_not_thrown_out(engine):
     result = _hand_built(engine, {0: (0.25, 0.0, 0.017), 1: (-0.1, -0.3, 0.017)}, outside_at_start=outside_at_start)
     assert result["thrown_count"] == 1
     np.testing.assert_array_equal(engine.pile_outside, np.zeros((len(engine.piles), engine.layout.n_objects), bool))
+
+
+def test_a_pile_that_starts_with_an_object_outside_the_bin_throws_nothing(monkeypatch):
+    """Through the engine: piles whose object 0 lies on the floor beside the bin from the start;
+    it ends outside the bin, untouched, and the grasp is not said to have thrown it."""
+    from mogx.rollout import engine as engine_module
+
+    real_settled_piles = engine_module.settled_piles
+
+    def piles_with_one_outside(model, scene, seeds):
+        piles = real_settled_piles(model, scene, seeds)
+        first = model.jnt_qposadr[model.joint("obj_000_free").id]
+        piles[:, first: first + 3] = (0.3, 0.0, 0.017)  # on the floor, 14 cm beyond the wall
+        return piles
+
+    monkeypatch.setattr(engine_module, "settled_piles", piles_with_one_outside)
+    outside = GraspEngine(SMALL_SCENE, SHORT, seed=7, backend="native", batch_size=2)
+    assert outside.pile_outside[:, 0].all() and not outside.pile_outside[:, 1:].any()
+    final = []
+    rows = outside.run([0, 1], on_done=lambda record, data: final.append(data.xpos[outside.layout.object_bodies[0]].copy()))
+    assert all(abs(pos[0]) > outside.layout.bin_half_inner_m for pos in final)
+    np.testing.assert_array_equal(rows["thrown_count"], [0, 0])
 
 
 def test_objects_against_the_palm_are_held_with_palm_contact(engine):

@@ -21,7 +21,7 @@ from mogx.models.objects import object_model
 from mogx.models.scene import SceneConfig, compile_scene, settled_piles
 from mogx.rollout import policy
 from mogx.rollout.config import GraspConfig
-from mogx.rollout.scene_state import SceneLayout, initial_state, outside_bin, pile_top_z
+from mogx.rollout.scene_state import SceneLayout, initial_state, object_positions, outside_bin, pile_top_z
 
 BACKENDS = ("auto", "native", "mjx")
 
@@ -51,8 +51,8 @@ class GraspEngine:
         self.layout = SceneLayout.of(self.model, self.scene, config.preshape_rad)
         self.piles = settled_piles(self.model, self.scene, pile_seeds(self.seed, config.n_piles))
         self.pile_top = pile_top_z(self.layout, self.piles, object_model(scene.kind, scene.size).radius_m)
-        object_pos = self.piles[:, self.layout.object_qpos].reshape(len(self.piles), -1, 7)[:, :, :3]
-        self.pile_outside = outside_bin(self.layout, object_pos)  # (n_piles, n): not thrown by a grasp
+        # (n_piles, n): objects a pile starts with outside the bin, which no grasp threw out
+        self.pile_outside = outside_bin(self.layout, object_positions(self.layout, self.piles))
         self._plan_fn = jax.jit(jax.vmap(self._plan_one, in_axes=(0, None)))
         self._controls_fn = jax.jit(jax.vmap(functools.partial(policy.tick_controls, config)))
         self._mjx = None

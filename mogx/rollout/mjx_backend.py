@@ -68,7 +68,7 @@ class MjxRunner:
             d = jax.tree_util.tree_map(lambda new, old: jp.where(active, new, old), stepped, d)
             ticks = ticks + active
             before = jp.where(active & (t == schedule.t_close_end - 1), d.qpos[hand_qpos], before)
-            decided = policy.outcome_decided(config, schedule, t + 1,
+            decided = policy.outcome_decided(config, schedule.t_close_end, t + 1,
                                              *clearance(layout, self.engine.model, stepped.geom_xpos[:, 2],
                                                        stepped.geom_xmat.reshape(-1, 9), stepped.qvel))
             over = over | (active & decided)

@@ -73,11 +73,13 @@ def run(engine, planned, batch_size: int, nthread: int = 0, on_done=None) -> lis
         bad[active] |= diverged(qpos[active], qvel[active], qacc[active]) | (warnings[active, :, 0].sum(1) > 0)
         closing_done = active[tick[active] == slot_sched["t_close_end"][active]]
         joints_before[closing_done] = qpos[closing_done][:, layout.hand_qpos]
-        sched_active = policy.Schedule(**{f: v[active] for f, v in slot_sched.items()})
-        decided = policy.outcome_decided(config, sched_active, tick[active],
-                                         *clearance(layout, model, geom_xpos[active][..., 2],
-                                                             geom_xmat[active], qvel[active]))
-        finished = active[(tick[active] >= slot_sched["t_end"][active]) | bad[active] | decided]
+        over = (tick >= slot_sched["t_end"]) | bad
+        lifting = active[tick[active] > slot_sched["t_close_end"][active]] if config.early_end else active[:0]
+        if len(lifting):  # the clearance matters only once the closing is over
+            over[lifting] |= policy.outcome_decided(
+                config, slot_sched["t_close_end"][lifting], tick[lifting],
+                *clearance(layout, model, geom_xpos[lifting][..., 2], geom_xmat[lifting], qvel[lifting]))
+        finished = active[over[active]]
         for slot in finished:
             g = grasp_of_slot[slot]
             record = dict(diverged=bool(bad[slot]), joint_angles=joints_before[slot].copy(), n_ticks=int(tick[slot]),

@@ -131,10 +131,9 @@ def tick_controls(config: GraspConfig, key, plan: GraspPlan, schedule: Schedule,
     return wrist, plan.spread_rad, finger_target
 
 
-def outcome_decided(config: GraspConfig, schedule: Schedule, ticks_done, hand_bottom_z, objects_top_z,
-                    objects_speed):
+def outcome_decided(config: GraspConfig, t_close_end, ticks_done, hand_bottom_z, objects_top_z, objects_speed):
     """Whether a lifting grasp can end now: the hand is clear above every object and none moves,
     so nothing can be held any more and the outcome (none held) cannot change. Inputs come from
     scene_state.clearance (objects by bounding sphere, so the test errs towards going on)."""
-    return (config.early_end & (ticks_done > schedule.t_close_end)
+    return (config.early_end & (ticks_done > t_close_end)
             & (hand_bottom_z > objects_top_z + CLEAR_MARGIN_M) & (objects_speed < RESTING_SPEED_M_S))

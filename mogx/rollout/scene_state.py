@@ -6,7 +6,7 @@ import mujoco
 import numpy as np
 
 from mogx.models import barrett_constants as bh
-from mogx.models.barrett import OBJECT_BIT
+from mogx.models.barrett import HAND_BIT, OBJECT_BIT
 from mogx.models.scene import SceneConfig, object_body_names, object_qpos_slice
 
 
@@ -55,8 +55,7 @@ class SceneLayout:
             finger_ctrl=np.array([model.actuator(n).id for n in bh.FINGER_ACTUATORS]),
             spread_ctrl=model.actuator(bh.SPREAD_ACTUATOR).id,
             object_bodies=np.array([model.body(n).id for n in object_body_names(config.n_objects)]),
-            hand_geoms=np.array([g for g in range(model.ngeom) if model.geom(g).name.startswith("bh_")
-                                 and model.geom_contype[g]]),
+            hand_geoms=np.flatnonzero(model.geom_contype == HAND_BIT),
             object_geoms=np.flatnonzero(model.geom_contype == OBJECT_BIT),
             object_qpos=object_qpos_slice(model),
             object_dof=slice(first_obj_dof, model.nv),
@@ -67,6 +66,8 @@ class SceneLayout:
             bin_half_inner_m=config.bin.inner_m / 2,
             tip_below_wrist_m=0.0,
         )
+        if (model.geom_type[layout.hand_geoms] != mujoco.mjtGeom.mjGEOM_BOX).any():
+            raise ValueError("clearance() takes the hand's collision geoms to be boxes; the model has others")
         return dataclasses.replace(layout, tip_below_wrist_m=_tip_below_wrist(model, layout, preshape_rad))
 
 
@@ -93,10 +94,15 @@ def set_hand_pose(layout: SceneLayout, qpos: np.ndarray, x, y, z, yaw, spread, f
     qpos[layout.distal_qpos] = flex * bh.DISTAL_RATIO
 
 
+def object_positions(layout: SceneLayout, qpos: np.ndarray) -> np.ndarray:
+    """(..., n, 3) object centres from (..., nq) qpos rows (their free joints' positions)."""
+    free = qpos[..., layout.object_qpos]
+    return free.reshape(free.shape[:-1] + (layout.n_objects, 7))[..., :3]
+
+
 def pile_top_z(layout: SceneLayout, pile_qpos: np.ndarray, object_radius_m: float) -> np.ndarray:
     """Height of the highest object top of each pile (m)."""
-    z = pile_qpos[:, layout.object_qpos].reshape(len(pile_qpos), -1, 7)[:, :, 2]
-    return z.max(axis=1) + object_radius_m
+    return object_positions(layout, pile_qpos)[..., 2].max(axis=-1) + object_radius_m
 
 
 def initial_state(layout: SceneLayout, model, pile_qpos: np.ndarray, plan_row: dict, hover_z: float,
