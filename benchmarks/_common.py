@@ -5,6 +5,7 @@ import json
 from pathlib import Path
 
 from mogx.models.scene import SceneConfig
+from mogx.rollout.engine import MJX_BACKENDS
 
 RESULTS = Path(__file__).parent / "results"
 
@@ -24,6 +25,15 @@ def positive_int(text: str) -> int:
     if value < 1:
         raise argparse.ArgumentTypeError(f"{text!r} is not a whole number >= 1")
     return value
+
+
+def mjx_backends(text: str) -> list[str]:
+    """argparse type: comma-separated MJX backend names, with an error naming a bad one."""
+    names = text.split(",")
+    for name in names:
+        if name not in MJX_BACKENDS:
+            raise argparse.ArgumentTypeError(f"unknown MJX backend {name!r}; valid: {', '.join(MJX_BACKENDS)}")
+    return names
 
 
 def save(name: str, result: dict, show: bool = True) -> Path:

@@ -3,7 +3,7 @@
     python benchmarks/gpu_mjx.py                     # on a GPU machine: the whole table
     python benchmarks/gpu_mjx.py --batches 4 --n-objects 5 --native-grasps 4 --allow-cpu   # a smoke test
 
-For each batch size: compile time (first call, persistent cache in $MOGX_CACHE/jax)
+For each MJX backend (--backends: mjx-warp, MuJoCo Warp, first; then mjx, MJX-JAX) and batch size: compile time (first call, persistent cache in $MOGX_CACHE/jax)
 and the median of --repeats timed calls of that many grasps. Then `native` on
 all CPU threads of this machine on --native-grasps grasps. The goal for a GPU
 machine is 20 x the 2-core machine's native figure (benchmarks/README.md).
@@ -11,6 +11,7 @@ Writes benchmarks/results/gpu_mjx.json.
 """
 
 import argparse
+import itertools
 import json
 import os
 import statistics
@@ -19,10 +20,10 @@ import time
 import jax
 import numpy as np
 
-from _common import RESULTS, add_scene_args, save
+from _common import RESULTS, add_scene_args, mjx_backends as _mjx_backends, save
 from mogx.models.scene import SceneConfig
 from mogx.rollout.config import GraspConfig
-from mogx.rollout.engine import GraspEngine
+from mogx.rollout.engine import MJX_BACKENDS, GraspEngine
 
 
 
@@ -37,6 +38,8 @@ def main():
     parser.add_argument("--batches", default="1024,2048,4096,8192,16384")
     parser.add_argument("--repeats", type=int, default=2)
     parser.add_argument("--native-grasps", type=int, default=128)
+    parser.add_argument("--backends", type=_mjx_backends, default="mjx-warp,mjx",
+                        help=f"comma-separated, of: {', '.join(MJX_BACKENDS)}")
     parser.add_argument("--allow-cpu", action="store_true", help="run even where JAX sees no accelerator")
     args = parser.parse_args()
     device = jax.devices()[0]
@@ -45,8 +48,8 @@ def main():
     scene = SceneConfig(args.kind, args.size, args.n_objects)
     result = {"device": str(device), "devices": len(jax.devices()), "cpu_threads": os.cpu_count(),
               "scene": f"{args.kind} {args.size} x{args.n_objects}", "mjx": []}
-    for batch in map(int, args.batches.split(",")):
-        engine = GraspEngine(scene, GraspConfig(), seed=0, backend="mjx", batch_size=batch)
+    for backend, batch in itertools.product(args.backends, map(int, args.batches.split(","))):
+        engine = GraspEngine(scene, GraspConfig(), seed=0, backend=backend, batch_size=batch)
         ids = np.arange(batch)
         start = time.perf_counter()
         rows = engine.run(ids)
@@ -57,11 +60,11 @@ def main():
             engine.run(ids)
             times.append(time.perf_counter() - start)
         steps = batch * engine._mjx.n_ticks * engine.config.substeps
-        entry = dict(batch=batch, first_call_s=first, median_s=statistics.median(times),
+        entry = dict(backend=backend, batch=batch, first_call_s=first, median_s=statistics.median(times),
                      grasps_per_s=batch / statistics.median(times), steps_per_s=steps / statistics.median(times),
                      success_rate=float(rows["success"].mean()), diverged=int(rows["diverged"].sum()))
         result["mjx"].append(entry)
-        print(f"mjx batch {batch:6d}: first call {first:6.1f} s, {entry['grasps_per_s']:8.3g} grasps/s, "
+        print(f"{backend:8s} batch {batch:6d}: first call {first:6.1f} s, {entry['grasps_per_s']:8.3g} grasps/s, "
               f"success {entry['success_rate']:.1%}, diverged {entry['diverged']}", flush=True)
     native = GraspEngine(scene, GraspConfig(), seed=0, backend="native", batch_size=min(args.native_grasps, 256))
     native.run(np.arange(1))

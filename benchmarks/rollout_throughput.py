@@ -6,6 +6,10 @@ controls can be computed up front), for the same number of physics steps, with
 no policy, evaluation or batch bookkeeping in between.
 
     python benchmarks/rollout_throughput.py [--grasps 64] [--batch 32] [--mjx-grasps 0] [--repeats 3]
+        [--mjx-backends mjx,mjx-warp]
+
+--mjx-grasps N also times the MJX backends on the first N grasps (one batch, after a first
+call that compiles), and counts the grasps whose success differs from native's.
 
 Prints a table and writes benchmarks/results/rollout_throughput.json.
 """
@@ -19,10 +23,10 @@ import mujoco
 import mujoco.rollout
 import numpy as np
 
-from _common import add_scene_args, save
+from _common import add_scene_args, mjx_backends, save
 from mogx.models.scene import SceneConfig
 from mogx.rollout.config import GraspConfig
-from mogx.rollout.engine import GraspEngine
+from mogx.rollout.engine import MJX_BACKENDS, GraspEngine
 
 
 def ceiling(engine: GraspEngine, grasp_ids, nthread: int) -> tuple[float, int]:
@@ -59,6 +63,8 @@ def main():
     parser.add_argument("--grasps", type=int, default=64)
     parser.add_argument("--batch", type=int, default=32)
     parser.add_argument("--mjx-grasps", type=int, default=0, help="also time mjx on this many grasps")
+    parser.add_argument("--mjx-backends", type=mjx_backends, default="mjx",
+                        help=f"comma-separated, of: {', '.join(MJX_BACKENDS)}")
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
     nthread = os.cpu_count()
@@ -84,17 +90,21 @@ def main():
         "success_rate": float(rows["success"].mean()),
     }
     result["native_over_ceiling_steps"] = result["native_steps_per_s"] / result["ceiling_steps_per_s"]
-    if args.mjx_grasps:
-        mjx_engine = GraspEngine(scene, GraspConfig(), seed=0, backend="mjx", batch_size=args.mjx_grasps)
+    for backend in args.mjx_backends if args.mjx_grasps else ():
+        name = backend.replace("-", "_")
+        mjx_engine = GraspEngine(scene, GraspConfig(), seed=0, backend=backend, batch_size=args.mjx_grasps)
         start = time.perf_counter()
         mjx_engine.run(ids[: args.mjx_grasps])
-        result["mjx_first_call_s"] = time.perf_counter() - start
+        result[f"{name}_first_call_s"] = time.perf_counter() - start
         start = time.perf_counter()
         mjx_rows = mjx_engine.run(ids[: args.mjx_grasps])
         seconds = time.perf_counter() - start
-        result["mjx_grasps_per_s"] = args.mjx_grasps / seconds
-        result["mjx_steps_per_s"] = args.mjx_grasps * mjx_engine._mjx.n_ticks * engine.config.substeps / seconds
-        result["mjx_over_native_grasps"] = result["mjx_grasps_per_s"] / result["native_grasps_per_s"]
+        result[f"{name}_grasps_per_s"] = args.mjx_grasps / seconds
+        result[f"{name}_steps_per_s"] = args.mjx_grasps * mjx_engine._mjx.n_ticks * engine.config.substeps / seconds
+        result[f"{name}_over_native_grasps"] = result[f"{name}_grasps_per_s"] / result["native_grasps_per_s"]
+        result[f"{name}_success_rate"] = float(mjx_rows["success"].mean())
+        result[f"{name}_success_flipped"] = int((mjx_rows["success"] != rows["success"][: args.mjx_grasps]).sum())
+        result[f"{name}_diverged"] = int(mjx_rows["diverged"].sum())
     save("rollout_throughput", result)
 
 

@@ -36,7 +36,7 @@ from mogx.dataset import FILE_NAME, SCHEMA_VERSION
 from mogx.models.objects import BASIC_SHAPES, EVERYDAY_OBJECTS, OBJECT_KINDS, check_size, sizes_of
 from mogx.models.scene import N_OBJECTS_RANGE, SceneConfig, compile_scene, scene_xml
 from mogx.rollout.config import GraspConfig
-from mogx.rollout.engine import BACKENDS, GraspEngine, resolve_backend
+from mogx.rollout.engine import BACKENDS, MJX_BACKENDS, GraspEngine, resolve_backend
 
 PRESETS = {
     "demo": dict(objects=["sphere"], sizes=["large"], attempts=256, successes=None),
@@ -443,7 +443,7 @@ class LocalShards:
         import jax
 
         self.backend, self.batch, self.chunk, self.nthread = resolve_backend(backend), batch, batch, 0
-        self.device = str(jax.devices()[0]) if self.backend == "mjx" else f"cpu x{os.cpu_count()} (mujoco.batch)"
+        self.device = str(jax.devices()[0]) if self.backend in MJX_BACKENDS else f"cpu x{os.cpu_count()} (mujoco.batch)"
         self._engines, self._queue, self._handles = {}, {}, itertools.count()
 
     def submit(self, spec: EngineSpec, ids: np.ndarray) -> int:

@@ -12,6 +12,7 @@ import socket
 import warnings
 
 from mogx.collect import EngineSpec, ShardFailed, UsageError, run_shard
+from mogx.rollout.engine import MJX_BACKENDS
 
 INSTALL = "pip install 'mogx[ray]'"
 ADDRESSES = "local (start Ray on this machine), auto (join the running cluster) or HOST:PORT"
@@ -89,12 +90,12 @@ class RayShards:
     def _setup(self, address: str, backend: str) -> None:
         gpus = self._ray.cluster_resources().get("GPU", 0)
         self.backend = ("mjx" if gpus else "native") if backend == "auto" else backend
-        if self.backend == "mjx" and not gpus:
-            raise UsageError(f"--backend mjx needs GPUs, and the Ray cluster at {address} has none; "
+        if self.backend in MJX_BACKENDS and not gpus:
+            raise UsageError(f"--backend {self.backend} needs GPUs, and the Ray cluster at {address} has none; "
                              f"valid backends here: auto, native")
-        self.resource = "GPU" if self.backend == "mjx" else "CPU"
+        self.resource = "GPU" if self.backend in MJX_BACKENDS else "CPU"
         options = dict(num_cpus=1, max_retries=MAX_RETRIES)
-        if self.backend == "mjx":
+        if self.backend in MJX_BACKENDS:
             options["num_gpus"] = 1
         else:  # JAX only plans the grasps: on a GPU machine it must not take the GPU, once per worker
             options["runtime_env"] = {"env_vars": {"JAX_PLATFORMS": "cpu"}}

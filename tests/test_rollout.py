@@ -213,35 +213,58 @@ def test_falling_or_far_objects_are_not_held(engine):
     assert result["held_count"] == 0
 
 
-# --- the MJX backend -------------------------------------------------------------------------
+# --- the MJX backends ------------------------------------------------------------------------
+TINY_SCENE = SceneConfig(kind="sphere", size="large", n_objects=3)
+TINY = dataclasses.replace(SHORT, stop_ticks=(3, 6), hold_s=0.04)
+
+
 @pytest.fixture(scope="module")
-def tiny_pair():
-    scene = SceneConfig(kind="sphere", size="large", n_objects=3)
-    config = dataclasses.replace(SHORT, stop_ticks=(3, 6), hold_s=0.04)
-    native = GraspEngine(scene, config, seed=1, backend="native", batch_size=4)
-    mjx_engine = GraspEngine(scene, config, seed=1, backend="mjx", batch_size=4)
-    return native, mjx_engine
+def tiny_native():
+    return GraspEngine(TINY_SCENE, TINY, seed=1, backend="native", batch_size=4)
 
 
-def test_mjx_gives_identical_controls_and_close_outcomes(tiny_pair):
-    native, mjx_engine = tiny_pair
+@pytest.mark.parametrize("backend,median_rad", [("mjx", 0.01), ("mjx-warp", 0.002)])
+def test_mjx_gives_identical_controls_and_close_outcomes(tiny_native, backend, median_rad):
+    """Same grasps, two physics engines (float32 MJX, float64 C). MJX-Warp runs MuJoCo's own
+    algorithms with dynamic contacts, so it is held closer to C (measured median 0.0005 rad,
+    MJX-JAX 0.008)."""
     ids = np.arange(4)
-    a, b = native.run(ids), mjx_engine.run(ids)
+    a = tiny_native.run(ids)
+    b = GraspEngine(TINY_SCENE, TINY, seed=1, backend=backend, batch_size=4).run(ids)
     for field in ("x_m", "y_m", "yaw_rad", "spread_rad", "depth_m", "pile", "stop_tick", "t_end",
                   "finger_target_final", "n_ticks"):
         np.testing.assert_array_equal(a[field], b[field], err_msg=field)
     assert not b["diverged"].any()
-    # Same grasps, two physics engines (float32 MJX, float64 C): contact-rich motion is
-    # chaotic, so ask that most joint readings end within 0.05 rad of MuJoCo C's.
+    # contact-rich motion is chaotic: ask that most joint readings end within 0.05 rad of MuJoCo C's
     for field in ("joint_angles", "joint_angles_lifted"):
         close = np.abs(a[field] - b[field]) < 0.05
         assert close.mean() >= 0.75, (field, a[field], b[field])
-    assert np.median(np.abs(a["joint_angles"] - b["joint_angles"])) < 0.01
+    assert np.median(np.abs(a["joint_angles"] - b["joint_angles"])) < median_rad
+
+
+def test_mjx_warp_flags_a_world_that_overflows_its_contacts():
+    """Contact slots sized below what the pile needs: MuJoCo Warp drops contacts, and the grasp
+    must come back flagged (never a success), not as a silently wrong outcome."""
+    from mogx.rollout import mjx_backend
+
+    engine = GraspEngine(TINY_SCENE, TINY, seed=1, backend="mjx-warp", batch_size=2)
+    engine._mjx = mjx_backend.MjxRunner(engine, impl="warp")
+    engine._mjx.warp_sizes = (1, 4)  # three objects resting on the floor need at least 3 contacts
+    rows = engine.run(np.arange(2))
+    assert rows["diverged"].all() and not rows["success"].any()
+
+
+def test_mjx_warp_without_warp_names_the_package(monkeypatch):
+    from mogx.rollout import mjx_backend
+
+    monkeypatch.setitem(__import__("sys").modules, "warp", None)  # `import warp` now raises ImportError
+    with pytest.raises(ValueError, match=r"warp-lang.*valid backends without it: auto, native, mjx"):
+        mjx_backend._require_warp()
 
 
 def test_backend_names():
     assert resolve_backend("auto") == ("mjx" if jax.default_backend() != "cpu" else "native")
-    with pytest.raises(ValueError, match="valid backends: auto, native, mjx"):
+    with pytest.raises(ValueError, match="valid backends: auto, native, mjx, mjx-warp"):
         resolve_backend("cuda")
 
 

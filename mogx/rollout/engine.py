@@ -23,11 +23,12 @@ from mogx.rollout import policy
 from mogx.rollout.config import GraspConfig
 from mogx.rollout.scene_state import SceneLayout, initial_state, object_positions, outside_bin, pile_top_z
 
-BACKENDS = ("auto", "native", "mjx")
+BACKENDS = ("auto", "native", "mjx", "mjx-warp")
+MJX_BACKENDS = ("mjx", "mjx-warp")  # MJX's JAX implementation and its Warp implementation (mujoco_warp)
 
 
 def resolve_backend(backend: str) -> str:
-    """`auto` is mjx where JAX sees a GPU or TPU, native otherwise."""
+    """`auto` is mjx where JAX sees a GPU or TPU, native otherwise; `mjx-warp` is asked for by name."""
     if backend not in BACKENDS:
         raise ValueError(f"unknown backend {backend!r}; valid backends: {', '.join(BACKENDS)}")
     if backend == "auto":
@@ -107,7 +108,7 @@ class GraspEngine:
             from mogx.rollout import mjx_backend
 
             if self._mjx is None:
-                self._mjx = mjx_backend.MjxRunner(self)
+                self._mjx = mjx_backend.MjxRunner(self, impl="warp" if self.backend == "mjx-warp" else "jax")
             records = self._mjx.run(planned, self.batch_size, on_done)
         keys, plan, schedule = planned
         out = {"grasp_id": grasp_ids, "key": keys.astype(np.uint32), **plan, **schedule}

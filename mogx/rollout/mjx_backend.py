@@ -7,6 +7,11 @@ it runs for exactly as many ticks as on `native`. The
 final states come back to the host and are evaluated by the same numpy code as
 on `native`, after an mj_forward in MuJoCo C. Batches are sharded over all JAX
 devices where there are several.
+
+Two MJX implementations: `jax` (MJX-JAX, every candidate contact pair gets
+constraint slots) and `warp` (MJX-Warp, backend `mjx-warp`: MuJoCo Warp kernels
+with dynamic contacts, sized per world from the piles' own contact counts; a
+world that overflows those sizes is flagged as diverged, never trusted).
 """
 
 import time
@@ -29,6 +34,12 @@ def _diverged(d) -> jax.Array:
     return bad(d.qpos) | bad(d.qvel) | bad(d.qacc)
 
 
+def _overflowed(d) -> jax.Array:
+    """MJX-Warp ran out of contact or constraint slots in this world: its contacts were cut."""
+    overflow = getattr(d._impl, "overflow", None)
+    return jp.asarray(False) if overflow is None else overflow != 0
+
+
 def use_compilation_cache() -> None:
     """A persistent JAX compilation cache in $MOGX_CACHE/jax, unless one is configured:
     a scene configuration compiles once per machine, not once per process."""
@@ -37,22 +48,71 @@ def use_compilation_cache() -> None:
         jax.config.update("jax_persistent_cache_min_compile_time_secs", 1.0)
 
 
+IMPLS = ("jax", "warp")
+# MuJoCo Warp's per-world contact and constraint capacity, as multiples of the most any grasp's
+# starting state has (the hand in the pile adds contacts: about 30 at 50 objects, measured)
+WARP_CONTACT_MARGIN = 2.0
+WARP_EXTRA_CONTACTS = 64
+
+
+def warp_sizes(engine) -> tuple[int, int]:
+    """(contacts, constraint rows) per world for MJX-Warp: margins over the most that the
+    starting states of the engine's piles have in MuJoCo C."""
+    model, data = engine.model, mujoco.MjData(engine.model)
+    _, plan, schedule = engine.plan(np.arange(len(engine.piles)))
+    most_contacts, most_rows = 0, 0
+    for g in range(len(engine.piles)):
+        data.qpos[:], data.ctrl[:] = engine.initial_state(g, plan, schedule)
+        mujoco.mj_forward(model, data)
+        most_contacts, most_rows = max(most_contacts, data.ncon), max(most_rows, data.nefc)
+    contacts = int(WARP_CONTACT_MARGIN * most_contacts) + WARP_EXTRA_CONTACTS
+    rows_per_contact = max(1, -(-most_rows // max(most_contacts, 1)))
+    return contacts, int(WARP_CONTACT_MARGIN * most_rows) + WARP_EXTRA_CONTACTS * rows_per_contact
+
+
+def _require_warp() -> None:
+    try:
+        import warp  # noqa: F401
+    except ImportError as err:
+        raise ValueError("backend mjx-warp needs the warp-lang package: pip install 'mogx[warp]'; "
+                         "valid backends without it: auto, native, mjx") from err
+
+
 class MjxRunner:
-    def __init__(self, engine):
+    def __init__(self, engine, impl: str = "jax"):
+        if impl not in IMPLS:
+            raise ValueError(f"unknown MJX implementation {impl!r}; valid: {', '.join(IMPLS)}")
+        if impl == "warp":
+            _require_warp()
         use_compilation_cache()
-        self.engine = engine
+        self.engine, self.impl = engine, impl
         layout, config = engine.layout, engine.config
-        self.mx = mjx.put_model(engine.model)
+        self.mx = mjx.put_model(engine.model, impl=impl)
         self.n_ticks = policy.max_ticks(config, layout.tip_below_wrist_m, layout.rim_z, engine.pile_top)
-        self.d0 = mjx.make_data(engine.model)
+        self.warp_sizes = warp_sizes(engine) if impl == "warp" else None
+        self._d0 = {}
         devices = jax.devices()
         self.sharding = NamedSharding(Mesh(np.array(devices), ("batch",)), PartitionSpec("batch")) \
             if len(devices) > 1 else None
-        self._rollout = jax.jit(jax.vmap(self._rollout_one, in_axes=(None, 0, 0, 0, 0)))
+        self._rollout = jax.jit(jax.vmap(self._rollout_one, in_axes=(None, None, 0, 0, 0, 0, 0)))
 
-    def _rollout_one(self, mx, d, key, plan, schedule):
+    def d0(self, width: int):
+        """Fresh MJX data for a batch of `width` worlds (MJX-Warp sizes its contacts for all of them)."""
+        if width not in self._d0:
+            if self.impl == "warp":
+                contacts, rows = self.warp_sizes
+                self._d0[width] = mjx.make_data(self.engine.model, impl="warp", naconmax=width * contacts,
+                                                njmax=rows)
+            else:
+                self._d0[width] = mjx.make_data(self.engine.model)
+        return self._d0[width]
+
+    def _rollout_one(self, mx, d0, qpos0, ctrl0, key, plan, schedule):
         layout, config = self.engine.layout, self.engine.config
         hand_qpos = jp.asarray(layout.hand_qpos)
+        # the state a grasp that has ended keeps; the rest of Data is derived from it by the next
+        # step (MJX-Warp shares contact arrays across worlds, so Data itself is never merged)
+        state_fields = ("qpos", "qvel", "act", "ctrl", "qacc_warmstart", "time")
 
         def substep(d, _):
             return mjx.step(mx, d), None
@@ -64,8 +124,8 @@ class MjxRunner:
             ctrl = ctrl.at[layout.spread_ctrl].set(spread)
             stepped, _ = jax.lax.scan(substep, d.replace(ctrl=ctrl), None, length=config.substeps)
             active = (t < schedule.t_end) & ~bad & ~over
-            bad = bad | (active & _diverged(stepped))
-            d = jax.tree_util.tree_map(lambda new, old: jp.where(active, new, old), stepped, d)
+            bad = bad | (active & (_diverged(stepped) | _overflowed(stepped)))
+            d = stepped.replace(**{f: jp.where(active, getattr(stepped, f), getattr(d, f)) for f in state_fields})
             ticks = ticks + active
             before = jp.where(active & (t == schedule.t_close_end - 1), d.qpos[hand_qpos], before)
             decided = policy.outcome_decided(config, schedule.t_close_end, t + 1,
@@ -74,25 +134,26 @@ class MjxRunner:
             over = over | (active & decided)
             return (d, target, before, bad, over, ticks), None
 
+        d = d0.replace(qpos=qpos0, ctrl=ctrl0)
         init = (d, jp.full(3, config.preshape_rad, d.qpos.dtype), jp.zeros(len(layout.hand_qpos), d.qpos.dtype),
                 jp.asarray(False), jp.asarray(False), jp.asarray(0))
         (d, target, before, bad, _, ticks), _ = jax.lax.scan(tick, init, jp.arange(self.n_ticks))
-        return d, target, before, bad, ticks
+        return (d.qpos, d.qvel, d.ctrl), target, before, bad, ticks
 
     def _width(self, batch_size: int, n: int) -> int:
         n_dev = len(jax.devices())
         return -(-min(batch_size, n) // n_dev) * n_dev  # a multiple of the device count
 
     def _batch_args(self, planned, idx: np.ndarray) -> tuple:
-        """The rollout's inputs for the grasps at idx (indices into the planned arrays)."""
+        """The rollout's inputs for the grasps at idx (indices into the planned arrays), after the model."""
         keys, plan, schedule = planned
+        d0 = self.d0(len(idx))
         states = [self.engine.initial_state(int(g), plan, schedule) for g in idx]
-        qpos0 = jp.asarray(np.stack([s[0] for s in states]), self.d0.qpos.dtype)
-        ctrl0 = jp.asarray(np.stack([s[1] for s in states]), self.d0.ctrl.dtype)
-        d = jax.vmap(lambda q, c: self.d0.replace(qpos=q, ctrl=c))(qpos0, ctrl0)
-        args = (d, jp.asarray(keys[idx]), policy.GraspPlan(**{f: v[idx] for f, v in plan.items()}),
+        qpos0 = jp.asarray(np.stack([s[0] for s in states]), d0.qpos.dtype)
+        ctrl0 = jp.asarray(np.stack([s[1] for s in states]), d0.ctrl.dtype)
+        args = (qpos0, ctrl0, jp.asarray(keys[idx]), policy.GraspPlan(**{f: v[idx] for f, v in plan.items()}),
                 policy.Schedule(**{f: v[idx] for f, v in schedule.items()}))
-        return jax.device_put(args, self.sharding) if self.sharding is not None else args
+        return (d0, *(jax.device_put(args, self.sharding) if self.sharding is not None else args))
 
     def compile_seconds(self, planned, batch_size: int) -> float:
         """Traces and compiles (or loads from the persistent cache) the rollout for this batch; runs nothing."""
@@ -117,7 +178,7 @@ class MjxRunner:
             args = self._batch_args(planned, idx)
             final, target, before, bad, ticks = self._rollout(self.mx, *args)
             target = np.asarray(target, np.float64)
-            qpos, qvel, ctrl = (np.asarray(a, np.float64) for a in (final.qpos, final.qvel, final.ctrl))
+            qpos, qvel, ctrl = (np.asarray(a, np.float64) for a in final)
             before, bad, ticks = np.asarray(before, np.float64), np.asarray(bad), np.asarray(ticks)
             for i in range(len(real)):
                 g = real[i]
