@@ -156,7 +156,7 @@ def _check_memory(run: RunConfig, batch: int) -> None:
 
 
 def _prepare_dir(out: Path, config: RunConfig, overwrite: bool, backend: str = "native") -> None:
-    """Makes DIR ready for `config` on `backend` (resolved: native or mjx), refusing another run's DIR."""
+    """Makes DIR ready for `config` on `backend` (resolved: native, mjx or mjx-warp), refusing another run's DIR."""
     try:
         out.mkdir(parents=True, exist_ok=True)
         probe = out / f".probe{os.getpid()}"
