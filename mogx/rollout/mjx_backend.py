@@ -50,7 +50,8 @@ def use_compilation_cache() -> None:
 
 IMPLS = ("jax", "warp")
 # MuJoCo Warp's per-world contact and constraint capacity, as multiples of the most any grasp's
-# starting state has (the hand in the pile adds contacts: about 30 at 50 objects, measured)
+# starting state has, plus room for the hand in the pile (at the closing's end it touches 6-9 objects
+# of 50, measured in docs/rollout.md); a world that still overflows is flagged, not trusted
 WARP_CONTACT_MARGIN = 2.0
 WARP_EXTRA_CONTACTS = 64
 
