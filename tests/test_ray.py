@@ -3,6 +3,7 @@ the rows of a single process, a killed worker's shard run again, --successes cut
 
 import importlib.util
 import os
+import secrets
 import signal
 import socket
 import subprocess
@@ -168,8 +169,14 @@ def test_an_address_nothing_answers_at_exits_2_from_the_command_line(tmp_path):
 # --- on a Ray cluster ---------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def cluster():
-    """A Ray head on loopback with two CPU workers, for the module; stopped by its own process id."""
+    """A Ray head on loopback with two CPU workers, for the module; stopped by its own process id.
+
+    Ray (2.61) starts a head only with an authentication token; the cluster gets one of its
+    own through RAY_AUTH_TOKEN, for the head, the drivers and this process, so that the test
+    needs no ~/.ray/auth_token on the machine."""
     pytest.importorskip("ray")
+    token_before = os.environ.get("RAY_AUTH_TOKEN")
+    os.environ["RAY_AUTH_TOKEN"] = ENV["RAY_AUTH_TOKEN"] = secrets.token_hex(32)
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
@@ -191,6 +198,11 @@ def cluster():
     finally:
         head.terminate()  # `ray start --block` stops the processes it started
         head.wait(timeout=60)
+        del ENV["RAY_AUTH_TOKEN"]
+        if token_before is None:
+            del os.environ["RAY_AUTH_TOKEN"]
+        else:
+            os.environ["RAY_AUTH_TOKEN"] = token_before
 
 
 def test_ray_collection_gives_the_single_process_rows(cluster, reference, tmp_path):
