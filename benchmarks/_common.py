@@ -5,7 +5,7 @@ import json
 from pathlib import Path
 
 from mogx.models.scene import SceneConfig
-from mogx.rollout.engine import MJX_BACKENDS
+from mogx.rollout.engine import MJX_BACKENDS, resolve_backend
 
 RESULTS = Path(__file__).parent / "results"
 
@@ -27,12 +27,22 @@ def positive_int(text: str) -> int:
     return value
 
 
+def positive_ints(text: str) -> list[int]:
+    """argparse type: comma-separated integers >= 1."""
+    return [positive_int(part) for part in text.split(",")]
+
+
 def mjx_backends(text: str) -> list[str]:
-    """argparse type: comma-separated MJX backend names, with an error naming a bad one."""
+    """argparse type: comma-separated MJX backend names, each known and installed (resolve_backend
+    says which and why not)."""
     names = text.split(",")
     for name in names:
         if name not in MJX_BACKENDS:
             raise argparse.ArgumentTypeError(f"unknown MJX backend {name!r}; valid: {', '.join(MJX_BACKENDS)}")
+        try:
+            resolve_backend(name)
+        except ValueError as error:
+            raise argparse.ArgumentTypeError(str(error)) from None
     return names
 
 

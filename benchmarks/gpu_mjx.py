@@ -3,8 +3,8 @@
     python benchmarks/gpu_mjx.py                     # on a GPU machine: the whole table
     python benchmarks/gpu_mjx.py --batches 4 --n-objects 5 --native-grasps 4 --allow-cpu   # a smoke test
 
-For each MJX backend (--backends: mjx-warp, MuJoCo Warp, first; then mjx, MJX-JAX) and batch size: compile time (first call, persistent cache in $MOGX_CACHE/jax)
-and the median of --repeats timed calls of that many grasps. Then `native` on
+For each MJX backend (--backends: mjx-warp, MuJoCo Warp, first; then mjx, MJX-JAX) and
+batch size: compile time (first call, persistent cache in $MOGX_CACHE/jax) and the median of --repeats timed calls of that many grasps. Then `native` on
 all CPU threads of this machine on --native-grasps grasps. The goal for a GPU
 machine is 20 x the 2-core machine's native figure (benchmarks/README.md).
 Writes benchmarks/results/gpu_mjx.json.
@@ -20,7 +20,7 @@ import time
 import jax
 import numpy as np
 
-from _common import RESULTS, add_scene_args, mjx_backends as _mjx_backends, save
+from _common import RESULTS, add_scene_args, mjx_backends, positive_int, positive_ints, save
 from mogx.models.scene import SceneConfig
 from mogx.rollout.config import GraspConfig
 from mogx.rollout.engine import MJX_BACKENDS, GraspEngine
@@ -35,10 +35,10 @@ def two_core_native_grasps_per_s() -> float:
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     add_scene_args(parser)
-    parser.add_argument("--batches", default="1024,2048,4096,8192,16384")
-    parser.add_argument("--repeats", type=int, default=2)
-    parser.add_argument("--native-grasps", type=int, default=128)
-    parser.add_argument("--backends", type=_mjx_backends, default="mjx-warp,mjx",
+    parser.add_argument("--batches", type=positive_ints, default="1024,2048,4096,8192,16384")
+    parser.add_argument("--repeats", type=positive_int, default=2)
+    parser.add_argument("--native-grasps", type=positive_int, default=128)
+    parser.add_argument("--backends", type=mjx_backends, default="mjx-warp,mjx",
                         help=f"comma-separated, of: {', '.join(MJX_BACKENDS)}")
     parser.add_argument("--allow-cpu", action="store_true", help="run even where JAX sees no accelerator")
     args = parser.parse_args()
@@ -48,7 +48,7 @@ def main():
     scene = SceneConfig(args.kind, args.size, args.n_objects)
     result = {"device": str(device), "devices": len(jax.devices()), "cpu_threads": os.cpu_count(),
               "scene": f"{args.kind} {args.size} x{args.n_objects}", "mjx": []}
-    for backend, batch in itertools.product(args.backends, map(int, args.batches.split(","))):
+    for backend, batch in itertools.product(args.backends, args.batches):
         engine = GraspEngine(scene, GraspConfig(), seed=0, backend=backend, batch_size=batch)
         ids = np.arange(batch)
         start = time.perf_counter()

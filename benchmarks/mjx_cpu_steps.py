@@ -30,7 +30,7 @@ from mujoco import mjx
 from _common import add_scene_args, positive_int, save
 from mogx.models.scene import SceneConfig, home_spec
 from mogx.rollout.config import GraspConfig
-from mogx.rollout.engine import GraspEngine
+from mogx.rollout.engine import GraspEngine, resolve_backend
 from mogx.rollout import mjx_backend
 from mogx.rollout.mjx_backend import use_compilation_cache
 
@@ -44,6 +44,11 @@ def main():
                         help="comma-separated contact caps to time: whole numbers >= 1, or 'none' for uncapped")
     parser.add_argument("--warp", action="store_true", help="also time MJX-Warp (needs the extra: mogx[warp])")
     args = parser.parse_args()
+    if args.warp:
+        try:
+            resolve_backend("mjx-warp")
+        except ValueError as error:
+            parser.error(str(error))
     use_compilation_cache()
     engine = GraspEngine(SceneConfig(args.kind, args.size, args.n_objects), GraspConfig(), seed=0, backend="native")
     model = engine.model

@@ -23,7 +23,7 @@ import mujoco
 import mujoco.rollout
 import numpy as np
 
-from _common import add_scene_args, mjx_backends, save
+from _common import add_scene_args, mjx_backends, positive_int, save
 from mogx.models.scene import SceneConfig
 from mogx.rollout.config import GraspConfig
 from mogx.rollout.engine import MJX_BACKENDS, GraspEngine
@@ -60,13 +60,15 @@ def ceiling(engine: GraspEngine, grasp_ids, nthread: int) -> tuple[float, int]:
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     add_scene_args(parser)
-    parser.add_argument("--grasps", type=int, default=64)
-    parser.add_argument("--batch", type=int, default=32)
-    parser.add_argument("--mjx-grasps", type=int, default=0, help="also time mjx on this many grasps")
+    parser.add_argument("--grasps", type=positive_int, default=64)
+    parser.add_argument("--batch", type=positive_int, default=32)
+    parser.add_argument("--mjx-grasps", type=int, default=0, help="also time mjx on this many of the grasps")
     parser.add_argument("--mjx-backends", type=mjx_backends, default="mjx",
                         help=f"comma-separated, of: {', '.join(MJX_BACKENDS)}")
-    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--repeats", type=positive_int, default=3)
     args = parser.parse_args()
+    if not 0 <= args.mjx_grasps <= args.grasps:
+        parser.error(f"--mjx-grasps must be in [0, --grasps = {args.grasps}], got {args.mjx_grasps}")
     nthread = os.cpu_count()
     scene = SceneConfig(args.kind, args.size, args.n_objects)
     engine = GraspEngine(scene, GraspConfig(), seed=0, backend="native", batch_size=args.batch)

@@ -122,6 +122,17 @@ def test_bad_input_exits_2_with_a_message(args, message, tmp_path):
     assert not (tmp_path / "x" / "grasps.h5").exists()
 
 
+def test_mjx_warp_without_its_package_exits_2_before_writing_anything(monkeypatch, tmp_path, capsys):
+    from mogx import collect
+
+    monkeypatch.setitem(sys.modules, "warp", None)  # as on a machine without the warp extra
+    with pytest.raises(SystemExit) as stop:
+        collect.main([*TINY, "--backend", "mjx-warp", "--out", str(tmp_path / "x")])
+    error = capsys.readouterr().err
+    assert stop.value.code == 2 and "pip install 'mogx[warp]'" in error and "auto, native, mjx" in error
+    assert not (tmp_path / "x").exists()
+
+
 def test_streams_of_mixed_kinds_take_each_kinds_own_sizes():
     import mogx.collect as collect
 

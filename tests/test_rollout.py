@@ -219,18 +219,18 @@ TINY = dataclasses.replace(SHORT, stop_ticks=(3, 6), hold_s=0.04)
 
 
 @pytest.fixture(scope="module")
-def tiny_native():
-    return GraspEngine(TINY_SCENE, TINY, seed=1, backend="native", batch_size=4)
+def tiny_native_rows():
+    """Grasps 0-3 on the tiny scene, run once on native for every MJX backend to compare with."""
+    return GraspEngine(TINY_SCENE, TINY, seed=1, backend="native", batch_size=4).run(np.arange(4))
 
 
 @pytest.mark.parametrize("backend,median_rad", [("mjx", 0.01), ("mjx-warp", 0.002)])
-def test_mjx_gives_identical_controls_and_close_outcomes(tiny_native, backend, median_rad):
+def test_mjx_gives_identical_controls_and_close_outcomes(tiny_native_rows, backend, median_rad):
     """Same grasps, two physics engines (float32 MJX, float64 C). MJX-Warp runs MuJoCo's own
     algorithms with dynamic contacts, so it is held closer to C (measured median 0.0005 rad,
     MJX-JAX 0.008)."""
-    ids = np.arange(4)
-    a = tiny_native.run(ids)
-    b = GraspEngine(TINY_SCENE, TINY, seed=1, backend=backend, batch_size=4).run(ids)
+    a = tiny_native_rows
+    b = GraspEngine(TINY_SCENE, TINY, seed=1, backend=backend, batch_size=4).run(np.arange(4))
     for field in ("x_m", "y_m", "yaw_rad", "spread_rad", "depth_m", "pile", "stop_tick", "t_end",
                   "finger_target_final", "n_ticks"):
         np.testing.assert_array_equal(a[field], b[field], err_msg=field)
@@ -242,24 +242,34 @@ def test_mjx_gives_identical_controls_and_close_outcomes(tiny_native, backend, m
     assert np.median(np.abs(a["joint_angles"] - b["joint_angles"])) < median_rad
 
 
-def test_mjx_warp_flags_a_world_that_overflows_its_contacts():
+def test_mjx_warp_sizes_cover_the_piles_contacts():
+    from mogx.rollout import mjx_backend
+
+    engine = GraspEngine(SMALL_SCENE, SHORT, seed=7, backend="native")
+    data = mujoco.MjData(engine.model)
+    data.qpos[:] = engine.piles[0]
+    mujoco.mj_forward(engine.model, data)
+    contacts, rows = mjx_backend.warp_sizes(engine)
+    assert contacts >= 2 * data.ncon + mjx_backend.WARP_EXTRA_CONTACTS and rows >= 2 * data.nefc
+    # condim 6 spheres on pyramidal cones: 10 rows a contact (MuJoCo's docs, "Contact")
+    assert mjx_backend._rows_per_contact(engine.model) == 10
+
+
+def test_mjx_warp_flags_a_world_that_overflows_its_contacts(monkeypatch):
     """Contact slots sized below what the pile needs: MuJoCo Warp drops contacts, and the grasp
     must come back flagged (never a success), not as a silently wrong outcome."""
     from mogx.rollout import mjx_backend
 
-    engine = GraspEngine(TINY_SCENE, TINY, seed=1, backend="mjx-warp", batch_size=2)
-    engine._mjx = mjx_backend.MjxRunner(engine, impl="warp")
-    engine._mjx.warp_sizes = (1, 4)  # three objects resting on the floor need at least 3 contacts
-    rows = engine.run(np.arange(2))
+    # three objects resting on the floor need at least 3 contacts
+    monkeypatch.setattr(mjx_backend, "warp_sizes", lambda engine: (1, 4))
+    rows = GraspEngine(TINY_SCENE, TINY, seed=1, backend="mjx-warp", batch_size=2).run(np.arange(2))
     assert rows["diverged"].all() and not rows["success"].any()
 
 
-def test_mjx_warp_without_warp_names_the_package(monkeypatch):
-    from mogx.rollout import mjx_backend
-
-    monkeypatch.setitem(__import__("sys").modules, "warp", None)  # `import warp` now raises ImportError
-    with pytest.raises(ValueError, match=r"warp-lang.*valid backends without it: auto, native, mjx"):
-        mjx_backend._require_warp()
+def test_mjx_warp_without_warp_is_refused_naming_the_package(monkeypatch):
+    monkeypatch.setitem(__import__("sys").modules, "warp", None)  # find_spec now reports it missing
+    with pytest.raises(ValueError, match=r"warp-lang.*valid backends without it: auto, native, mjx$"):
+        resolve_backend("mjx-warp")
 
 
 def test_backend_names():

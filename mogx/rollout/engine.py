@@ -11,6 +11,7 @@ files: collection writes them.
 import copy
 import dataclasses
 import functools
+import importlib.util
 
 import jax
 import jax.numpy as jp
@@ -28,9 +29,14 @@ MJX_BACKENDS = ("mjx", "mjx-warp")  # MJX's JAX implementation and its Warp impl
 
 
 def resolve_backend(backend: str) -> str:
-    """`auto` is mjx where JAX sees a GPU or TPU, native otherwise; `mjx-warp` is asked for by name."""
+    """`auto` is mjx where JAX sees a GPU or TPU, native otherwise; `mjx-warp` is asked for by name,
+    and refused up front where its package is missing."""
     if backend not in BACKENDS:
         raise ValueError(f"unknown backend {backend!r}; valid backends: {', '.join(BACKENDS)}")
+    if backend == "mjx-warp" and importlib.util.find_spec("warp") is None:
+        others = [b for b in BACKENDS if b != "mjx-warp"]
+        raise ValueError(f"backend mjx-warp needs the warp-lang package: pip install 'mogx[warp]'; "
+                         f"valid backends without it: {', '.join(others)}")
     if backend == "auto":
         return "mjx" if jax.default_backend() in ("gpu", "cuda", "rocm", "tpu") else "native"
     return backend

@@ -35,7 +35,8 @@ def _diverged(d) -> jax.Array:
 
 
 def _overflowed(d) -> jax.Array:
-    """MJX-Warp ran out of contact or constraint slots in this world: its contacts were cut."""
+    """MJX-Warp ran out of contact or constraint slots in this world: its contacts were cut.
+    (MuJoCo Warp's per-world overflow bits; MJX-JAX has none, its slots are fixed.)"""
     overflow = getattr(d._impl, "overflow", None)
     return jp.asarray(False) if overflow is None else overflow != 0
 
@@ -49,42 +50,38 @@ def use_compilation_cache() -> None:
 
 
 IMPLS = ("jax", "warp")
-# MuJoCo Warp's per-world contact and constraint capacity, as multiples of the most any grasp's
-# starting state has, plus room for the hand in the pile (at the closing's end it touches 6-9 objects
-# of 50, measured in docs/rollout.md); a world that still overflows is flagged, not trusted
+# MuJoCo Warp's per-world contact and constraint capacity: twice what the most crowded settled
+# pile has, plus room for the hand in the pile (at the closing's end it touches 6-9 objects of
+# 50, measured in docs/rollout.md); a world that still overflows is flagged, not trusted
 WARP_CONTACT_MARGIN = 2.0
 WARP_EXTRA_CONTACTS = 64
 
 
 def warp_sizes(engine) -> tuple[int, int]:
-    """(contacts, constraint rows) per world for MJX-Warp: margins over the most that the
-    starting states of the engine's piles have in MuJoCo C."""
+    """(contacts, constraint rows) per world for MJX-Warp, from the engine's settled piles in MuJoCo C
+    (the hand is parked above them, as when a grasp starts)."""
     model, data = engine.model, mujoco.MjData(engine.model)
-    _, plan, schedule = engine.plan(np.arange(len(engine.piles)))
     most_contacts, most_rows = 0, 0
-    for g in range(len(engine.piles)):
-        data.qpos[:], data.ctrl[:] = engine.initial_state(g, plan, schedule)
+    for pile in engine.piles:
+        data.qpos[:] = pile
         mujoco.mj_forward(model, data)
         most_contacts, most_rows = max(most_contacts, data.ncon), max(most_rows, data.nefc)
     contacts = int(WARP_CONTACT_MARGIN * most_contacts) + WARP_EXTRA_CONTACTS
-    rows_per_contact = max(1, -(-most_rows // max(most_contacts, 1)))
-    return contacts, int(WARP_CONTACT_MARGIN * most_rows) + WARP_EXTRA_CONTACTS * rows_per_contact
+    return contacts, int(WARP_CONTACT_MARGIN * most_rows) + WARP_EXTRA_CONTACTS * _rows_per_contact(model)
 
 
-def _require_warp() -> None:
-    try:
-        import warp  # noqa: F401
-    except ImportError as err:
-        raise ValueError("backend mjx-warp needs the warp-lang package: pip install 'mogx[warp]'; "
-                         "valid backends without it: auto, native, mjx") from err
+def _rows_per_contact(model: mujoco.MjModel) -> int:
+    """Constraint rows of the model's widest contact: 2 (condim - 1) on pyramidal cones, condim on elliptic."""
+    condim = int(model.geom_condim.max())
+    if condim == 1:
+        return 1
+    return 2 * (condim - 1) if model.opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL else condim
 
 
 class MjxRunner:
     def __init__(self, engine, impl: str = "jax"):
         if impl not in IMPLS:
             raise ValueError(f"unknown MJX implementation {impl!r}; valid: {', '.join(IMPLS)}")
-        if impl == "warp":
-            _require_warp()
         use_compilation_cache()
         self.engine, self.impl = engine, impl
         layout, config = engine.layout, engine.config
@@ -98,15 +95,16 @@ class MjxRunner:
         self._rollout = jax.jit(jax.vmap(self._rollout_one, in_axes=(None, None, 0, 0, 0, 0, 0)))
 
     def d0(self, width: int):
-        """Fresh MJX data for a batch of `width` worlds (MJX-Warp sizes its contacts for all of them)."""
-        if width not in self._d0:
+        """Fresh MJX data for a batch of `width` worlds: MJX-Warp sizes its contacts for all of them,
+        MJX-JAX's data is the same for any width."""
+        key = width if self.impl == "warp" else None
+        if key not in self._d0:
             if self.impl == "warp":
                 contacts, rows = self.warp_sizes
-                self._d0[width] = mjx.make_data(self.engine.model, impl="warp", naconmax=width * contacts,
-                                                njmax=rows)
+                self._d0[key] = mjx.make_data(self.engine.model, impl="warp", naconmax=width * contacts, njmax=rows)
             else:
-                self._d0[width] = mjx.make_data(self.engine.model)
-        return self._d0[width]
+                self._d0[key] = mjx.make_data(self.engine.model)
+        return self._d0[key]
 
     def _rollout_one(self, mx, d0, qpos0, ctrl0, key, plan, schedule):
         layout, config = self.engine.layout, self.engine.config
