@@ -56,6 +56,13 @@ def _add_link_box(body, name: str, center, half, mass_kg: float) -> None:
                   rgba=HAND_RGBA, mass=mass_kg, **HAND_COLLISION)
 
 
+def _set_hand_friction(spec: mujoco.MjSpec, friction: float) -> None:
+    """Sliding friction of every collision geom of the hand (rolling and torsional stay MuJoCo's)."""
+    for geom in spec.geoms:
+        if geom.contype == HAND_BIT:
+            geom.friction = [friction, geom.friction[1], geom.friction[2]]
+
+
 def _add_tactile_grid(spec, body, pad: str, center, axis_u, axis_v, extent_u, extent_v, normal):
     """24 touch cells (4 x 6) over a pad surface; each cell a thin box site."""
     nu, nv = bh.TACTILE_GRID
@@ -134,8 +141,9 @@ def _add_finger(spec, palm, k: int) -> None:
     clutch.solimp_friction = [0.99, 0.999, 0.001, 0.5, 2.0]
 
 
-def add_barrett_hand(spec: mujoco.MjSpec) -> None:
-    """Adds the wrist carriage and the hand, palm facing down, to `spec`."""
+def add_barrett_hand(spec: mujoco.MjSpec, friction: float = 1.0) -> None:
+    """Adds the wrist carriage and the hand, palm facing down, to `spec`; `friction`: its links' sliding
+    friction (1.0, MuJoCo's default)."""
     wrist = spec.worldbody.add_body(name="bh_wrist", pos=[0, 0, 0], gravcomp=1.0)
     _add_inertia_only(wrist, mass_kg=1.0, radius_m=0.05)  # the arm's last link, as the servos feel it
     for name, axis in zip(bh.WRIST_JOINTS[:3], np.eye(3)):
@@ -172,6 +180,7 @@ def add_barrett_hand(spec: mujoco.MjSpec) -> None:
     for name in bh.HAND_JOINTS:
         spec.add_sensor(name=f"{name}_pos", type=mujoco.mjtSensor.mjSENS_JOINTPOS,
                         objtype=mujoco.mjtObj.mjOBJ_JOINT, objname=name)
+    _set_hand_friction(spec, friction)
 
 
 def hand_spec() -> mujoco.MjSpec:

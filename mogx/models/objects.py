@@ -116,9 +116,8 @@ def _mesh(vertices: np.ndarray) -> Part:
     return Part(type=mujoco.mjtGeom.mjGEOM_MESH, vertices=np.asarray(vertices, float))
 
 
-def _basic(kind: str, size: str) -> tuple[tuple[Part, ...], float]:
-    """Parts and volume (m^3) of a basic shape of characteristic size s."""
-    s = BASIC_SIZES_M[size]
+def _basic(kind: str, s: float) -> tuple[tuple[Part, ...], float]:
+    """Parts and volume (m^3) of a basic shape of characteristic size s (m)."""
     r = s / 2
     g = mujoco.mjtGeom
     if kind == "sphere":
@@ -193,13 +192,18 @@ def _everyday(kind: str) -> ObjectModel:
     return ObjectModel(kind, EVERYDAY_SIZE, parts, mass, friction, radius, solref, rgba)
 
 
-def object_model(kind: str, size: str) -> ObjectModel:
-    """The geometry and material of `kind` at `size`; ValueError on unknown names."""
+def object_model(kind: str, size: str, size_m: float | None = None) -> ObjectModel:
+    """The geometry and material of `kind` at `size`; ValueError on unknown names.
+    size_m, for a basic shape, replaces the size's characteristic length (BASIC_SIZES_M)."""
     check_size(kind, size)
     if kind in EVERYDAY_OBJECTS:
+        if size_m is not None:
+            raise ValueError(f"size_m applies to the basic shapes only; {kind!r} comes in its real size")
         return _everyday(kind)
-    parts, volume = _basic(kind, size)
-    s = BASIC_SIZES_M[size]
+    s = BASIC_SIZES_M[size] if size_m is None else size_m
+    if not (np.isfinite(s) and 0.005 <= s <= 0.08):
+        raise ValueError(f"size_m must be in [0.005, 0.08] m, got {size_m!r}")
+    parts, volume = _basic(kind, s)
     radius = {"rectangular_prism": 1.05 * s, "triangular_prism": 0.75 * s, "torus": 0.7 * s}.get(kind, 0.75 * s)
     return ObjectModel(kind, size, parts, PLASTIC_DENSITY * volume, PLASTIC_FRICTION, radius)
 

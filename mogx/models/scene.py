@@ -64,14 +64,36 @@ class SceneConfig:
     n_objects: int = 50  # the brief's fullest bin: a deeper pile holds more in the hand (measured)
     bin: BinConfig = BinConfig()
     timestep_s: float = 0.002
+    # material and size levers (None: the kind's own, mogx/models/objects.py)
+    size_m: float | None = None  # a basic shape's characteristic length instead of its size's
+    object_friction: float | None = None  # sliding friction of the objects (MuJoCo takes the larger of a pair's)
+    object_solref_s: float | None = None  # contact time constant of the objects (s): larger is softer
+    hand_friction: float = 1.0  # sliding friction of the hand's links (MuJoCo's default)
 
     def __post_init__(self):
         check_size(self.kind, self.size)
+        self.object()  # checks size_m against the kind
+        for name, lo, hi in (("object_friction", 0.0, 3.0), ("object_solref_s", 0.001, 0.1)):
+            value = getattr(self, name)
+            if value is not None and not (isinstance(value, (int, float)) and lo <= value <= hi):
+                raise ValueError(f"SceneConfig.{name} must be None or in [{lo}, {hi}], got {value!r}")
+        if not (isinstance(self.hand_friction, (int, float)) and 0.0 <= self.hand_friction <= 3.0):
+            raise ValueError(f"SceneConfig.hand_friction must be in [0, 3], got {self.hand_friction!r}")
         lo, hi = N_OBJECTS_RANGE
         if not (isinstance(self.n_objects, (int, np.integer)) and lo <= self.n_objects <= hi):
             raise ValueError(f"n_objects must be an integer in [{lo}, {hi}], got {self.n_objects!r}")
         if not (np.isfinite(self.timestep_s) and 0 < self.timestep_s <= 0.01):
             raise ValueError(f"timestep_s must be in (0, 0.01] s, got {self.timestep_s!r}")
+
+    def object(self) -> ObjectModel:
+        """The object of this scene, with its material levers applied."""
+        model = object_model(self.kind, self.size, self.size_m)
+        changes = {}
+        if self.object_friction is not None:
+            changes["friction"] = float(self.object_friction)
+        if self.object_solref_s is not None:
+            changes["solref"] = (float(self.object_solref_s), 1.0)
+        return dataclasses.replace(model, **changes)
 
 
 def object_body_names(n_objects: int) -> list[str]:
@@ -120,8 +142,8 @@ def build_spec(config: SceneConfig) -> mujoco.MjSpec:
     spec.worldbody.add_light(pos=[0, -0.3, 1.2], dir=[0, 0.25, -1], diffuse=[0.8, 0.8, 0.8])
     spec.worldbody.add_camera(name="side", pos=[0.45, -0.5, 0.5], xyaxes=[0.743, 0.669, 0, -0.329, 0.366, 0.871])
     _add_bin(spec, config.bin)
-    add_barrett_hand(spec)
-    model = object_model(config.kind, config.size)
+    add_barrett_hand(spec, friction=config.hand_friction)
+    model = config.object()
     for i in range(config.n_objects):
         add_object(spec, model, i, pos=[0, 0, 1 + i], quat=[1, 0, 0, 0], collision=OBJECT_COLLISION)
     spec.add_key(name="home")  # the parked hand; its values are set by home_spec
@@ -156,7 +178,7 @@ def scene_xml(config: SceneConfig) -> str:
 def drop_poses(config: SceneConfig, seed: int) -> np.ndarray:
     """(n, 7) free-joint poses (pos, quat) on a jittered grid above the bin floor."""
     rng = np.random.default_rng(seed)
-    radius = object_model(config.kind, config.size).radius_m
+    radius = config.object().radius_m
     cell = 2.05 * radius
     per_row = max(1, int((config.bin.inner_m - 0.004) // cell))
     per_layer = per_row * per_row

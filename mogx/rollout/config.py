@@ -41,6 +41,9 @@ class GraspConfig:
     # descent: the palm is aimed this far below the pile's top (the wrist force bounds the push)
     depth_range_m: tuple = (0.05, 0.09)
     descend_speed_m_s: float = 0.15
+    close_lead_ticks: int = 0  # the closing starts this many ticks before the wrist target reaches its goal
+    wiggle_m: float = 0.0  # radius of a circle the wrist target stirs through during descent and closing
+    wiggle_period_s: float = 0.5
     # closing: the biased random walk of the paper
     p_flex: float = 0.7
     q_extend: float = 0.1
@@ -74,6 +77,8 @@ class GraspConfig:
         _scalar_field("preshape_rad", self.preshape_rad, 0.0, math.radians(140), "rad")
         _range_field("depth_range_m", self.depth_range_m, -0.2, 0.2, "m")
         _scalar_field("descend_speed_m_s", self.descend_speed_m_s, 0.0, 2.0, "m/s", lo_open=True)
+        _scalar_field("wiggle_m", self.wiggle_m, 0.0, 0.03, "m")
+        _scalar_field("wiggle_period_s", self.wiggle_period_s, self.control_tick_s, 5.0, "s")
         _scalar_field("p_flex", self.p_flex, 0.0, 1.0, "")
         _scalar_field("q_extend", self.q_extend, 0.0, 1.0 - self.p_flex, "(p_flex + q_extend <= 1)")
         _scalar_field("step_deg", self.step_deg, 0.0, 30.0, "deg", lo_open=True)
@@ -82,6 +87,9 @@ class GraspConfig:
         a, b = self.stop_ticks
         if not (isinstance(a, int) and isinstance(b, int) and 1 <= a <= b <= 1000):
             raise ValueError(f"GraspConfig.stop_ticks must be integers 1 <= a <= b <= 1000, got {self.stop_ticks!r}")
+        if not (isinstance(self.close_lead_ticks, int) and 0 <= self.close_lead_ticks < a):
+            raise ValueError(f"GraspConfig.close_lead_ticks must be an integer in [0, stop_ticks[0] = "
+                             f"{a}), got {self.close_lead_ticks!r}")
         _scalar_field("lift_height_m", self.lift_height_m, 0.05, 1.0, "m")
         _scalar_field("lift_speed_m_s", self.lift_speed_m_s, 0.0, 2.0, "m/s", lo_open=True)
         _scalar_field("hold_s", self.hold_s, 0.0, 10.0, "s")

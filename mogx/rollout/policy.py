@@ -7,7 +7,8 @@ grasp_id), never on its batch, its slot in it, the backend or the machine.
 
 Phases of one grasp, in control ticks from its start:
   [0, t_descend)            wrist target goes down at descend_speed to the goal
-  [t_descend, t_close_end)  wrist holds; each finger target takes a random-walk step
+  [t_descend, t_close_end)  the closing: each finger target takes a random-walk step, while
+                            the wrist target goes on down to the goal (close_lead_ticks) and holds
   [t_close_end, t_lift_end) wrist target rises at lift_speed to the lift height
   [t_lift_end, t_end)       hold still; then the grasp is evaluated
 A grasp may end before t_end once its outcome is decided (outcome_decided).
@@ -99,7 +100,8 @@ def make_schedule(config: GraspConfig, plan: GraspPlan, pile_top_z, tip_below_wr
     # the palm is aimed `depth` below the pile's top; the bounded wrist force stops it on the pile
     goal_z = jp.minimum(pile_top_z - plan.depth_m + bh.PALM_FACE_BELOW_WRIST_M, hover_z)
     lift_z = rim_z + config.lift_height_m + bh.DW_M
-    t_descend = jp.ceil((hover_z - goal_z) / (config.descend_speed_m_s * tick)).astype(jp.int32) + DESCEND_SETTLE_TICKS
+    t_descend = jp.maximum(jp.ceil((hover_z - goal_z) / (config.descend_speed_m_s * tick)).astype(jp.int32)
+                           + DESCEND_SETTLE_TICKS - config.close_lead_ticks, 0)
     t_close_end = t_descend + plan.stop_tick
     t_lift_end = t_close_end + jp.ceil((lift_z - goal_z) / (config.lift_speed_m_s * tick)).astype(jp.int32)
     t_end = t_lift_end + int(round(config.hold_s / tick))
@@ -123,12 +125,23 @@ def tick_controls(config: GraspConfig, key, plan: GraspPlan, schedule: Schedule,
     descend_z = jp.maximum(schedule.goal_z, schedule.hover_z - config.descend_speed_m_s * tick_s * (tick + 1))
     lift_z = jp.minimum(schedule.lift_z,
                         schedule.goal_z + config.lift_speed_m_s * tick_s * (tick - schedule.t_close_end + 1))
-    z = jp.where(tick < schedule.t_descend, descend_z, jp.where(tick < schedule.t_close_end, schedule.goal_z, lift_z))
+    z = jp.where(tick < schedule.t_close_end, descend_z, lift_z)  # descend_z holds at the goal once there
     closing = (tick >= schedule.t_descend) & (tick < schedule.t_close_end)
     stepped = walk_step(config, key, tick - schedule.t_descend, finger_target)
     finger_target = jp.where(closing, stepped, finger_target)
-    wrist = jp.stack([plan.x_m, plan.y_m, z, plan.yaw_rad])
+    dx, dy = wiggle_offset(config, tick)
+    stirring = tick < schedule.t_close_end
+    wrist = jp.stack([plan.x_m + jp.where(stirring, dx, 0.0), plan.y_m + jp.where(stirring, dy, 0.0), z, plan.yaw_rad])
     return wrist, plan.spread_rad, finger_target
+
+
+def wiggle_offset(config: GraspConfig, tick):
+    """(dx, dy) of the wrist target on a circle of radius wiggle_m, one turn per wiggle_period_s; the
+    radius grows over the first turn so the target does not jump. A stir lets a jammed pile flow."""
+    t_s = config.control_tick_s * (tick + 1)
+    radius = config.wiggle_m * jp.minimum(1.0, t_s / config.wiggle_period_s)
+    phase = 2 * jp.pi * t_s / config.wiggle_period_s
+    return radius * jp.cos(phase), radius * jp.sin(phase)
 
 
 def outcome_decided(config: GraspConfig, t_close_end, ticks_done, hand_bottom_z, objects_top_z, objects_speed):

@@ -1,0 +1,99 @@
+"""Named settings: any GraspConfig or SceneConfig field changed by `name=value`, without editing code.
+
+    grasp, scene = apply_settings(GraspConfig(), SceneConfig("cuboid", "large"),
+                                  parse_settings(["spread_range_rad=0,0.5", "n_objects=40", "bin.inner_m=0.26"]))
+
+Names: the fields of GraspConfig, the fields of SceneConfig but its kind, size and
+timestep (the grasp's timestep_s sets it), and `bin.FIELD` for BinConfig. A value is
+read by the type of the field's default: numbers, `a,b` for an interval, `true` or
+`false`, `none` for an optional field left at the kind's own. The configs check the
+ranges, so a bad value raises ValueError naming the field.
+"""
+
+import dataclasses
+
+from mogx.models.scene import BinConfig, SceneConfig
+from mogx.rollout.config import GraspConfig
+
+SCENE_FIXED = ("kind", "size", "timestep_s", "bin")  # set by the stream, the grasp config, or bin.FIELD
+
+
+def _fields(cls) -> dict:
+    return {f.name: f for f in dataclasses.fields(cls)}
+
+
+def setting_names() -> list[str]:
+    """Every name a setting can take."""
+    scene = [n for n in _fields(SceneConfig) if n not in SCENE_FIXED]
+    return list(_fields(GraspConfig)) + scene + [f"bin.{n}" for n in _fields(BinConfig)]
+
+
+def _where(name: str):
+    """(config class, field name) of a setting name, or ValueError listing the valid names."""
+    if name.startswith("bin.") and name[4:] in _fields(BinConfig):
+        return BinConfig, name[4:]
+    if name in _fields(GraspConfig):
+        return GraspConfig, name
+    if name in _fields(SceneConfig) and name not in SCENE_FIXED:
+        return SceneConfig, name
+    raise ValueError(f"unknown setting {name!r}; valid settings: {', '.join(setting_names())}")
+
+
+def _parse_value(name: str, default, text: str):
+    """`text` read as a value of the same type as the field's default."""
+    word = text.strip().lower()
+    try:
+        if isinstance(default, bool):
+            if word not in ("true", "false"):
+                raise ValueError
+            return word == "true"
+        if isinstance(default, tuple):
+            kind = int if all(isinstance(v, int) for v in default) else float
+            values = tuple(kind(v) for v in text.split(","))
+            if len(values) != len(default):
+                raise ValueError
+            return values
+        if default is None:  # an optional number: the kind's own value when none
+            return None if word == "none" else float(text)
+        if isinstance(default, int):
+            return int(text)
+        if isinstance(default, float):
+            return float(text)
+        return text
+    except ValueError:
+        raise ValueError(f"setting {name}={text!r}: expected {_expected(default)}") from None
+
+
+def _expected(default) -> str:
+    if isinstance(default, bool):
+        return "true or false"
+    if isinstance(default, tuple):
+        return f"{len(default)} comma-separated numbers"
+    if default is None:
+        return "a number or none"
+    return "an integer" if isinstance(default, int) else "a number"
+
+
+def parse_settings(assignments) -> dict:
+    """{name: value} from `name=value` strings, each name valid and each value of its field's type."""
+    settings = {}
+    for text in assignments:
+        name, eq, value = text.partition("=")
+        name = name.strip()
+        if not eq:
+            raise ValueError(f"setting {text!r} must be NAME=VALUE; valid names: {', '.join(setting_names())}")
+        cls, field = _where(name)
+        settings[name] = _parse_value(name, _fields(cls)[field].default, value)
+    return settings
+
+
+def apply_settings(grasp: GraspConfig, scene: SceneConfig, settings: dict) -> tuple[GraspConfig, SceneConfig]:
+    """The configs with `settings` (parse_settings' output, or the same read back from JSON) applied."""
+    changes = {GraspConfig: {}, SceneConfig: {}, BinConfig: {}}
+    for name, value in settings.items():
+        cls, field = _where(name)
+        changes[cls][field] = tuple(value) if isinstance(value, list) else value
+    grasp = dataclasses.replace(grasp, **changes[GraspConfig])
+    scene = dataclasses.replace(scene, bin=dataclasses.replace(scene.bin, **changes[BinConfig]),
+                                **changes[SceneConfig], timestep_s=grasp.timestep_s)
+    return grasp, scene
