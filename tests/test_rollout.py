@@ -201,11 +201,24 @@ def test_a_pile_that_starts_with_an_object_outside_the_bin_throws_nothing(monkey
 def test_objects_against_the_palm_are_held_with_palm_contact(engine):
     palm_face_z = 0.45 - bh.PALM_FACE_BELOW_WRIST_M
     radius = 0.016
-    result = _hand_built(engine, {0: (0.0, 0.0, palm_face_z - radius + 0.001), 1: (0.035, 0.0, palm_face_z - radius - 0.02)})
+    # object 1 hangs below object 0, touching it only: the hand carries it through object 0
+    result = _hand_built(engine, {0: (0.0, 0.0, palm_face_z - radius + 0.001),
+                                  1: (0.0, 0.0, palm_face_z - 3 * radius + 0.002)})
     assert result["held_mask"][:2].tolist() == [True, True] and result["held_count"] == 2 and result["success"]
     assert result["contact_parts"][0] & (1 << PALM)
-    assert result["contact_parts"][1] == 0  # it floats below the palm, touching nothing
+    assert result["contact_parts"][1] == 0 and result["held_contacts"][0, 1]
     np.testing.assert_allclose(result["held_pose_palm"][0, :3], [0, 0, bh.PALM_FACE_BELOW_WRIST_M + radius - 0.001], atol=1e-6)
+
+
+def test_a_heap_above_the_rim_that_the_hand_does_not_touch_is_not_held(engine):
+    """Two objects stacked above the rim, at rest, under the lifted hand but 5 cm clear of it:
+    in the air, near the palm and still, yet nothing of the hand holds them."""
+    palm_face_z = 0.45 - bh.PALM_FACE_BELOW_WRIST_M
+    radius = 0.016
+    low_z = palm_face_z - 0.05 - 3 * radius
+    assert low_z - radius > engine.layout.rim_z + engine.config.held_margin_m
+    result = _hand_built(engine, {0: (0.0, 0.0, low_z), 1: (0.0, 0.0, low_z + 2 * radius - 0.001)})
+    assert result["held_count"] == 0 and not result["success"]
 
 
 def test_falling_or_far_objects_are_not_held(engine):

@@ -5,8 +5,11 @@ square (on the floor around the bin, or on a wall's top) and was inside it when
 the grasp started (a settled pile may have left one on a wall's top already).
 
 An object is held when, after the hold, its centre is above the bin's rim by
-`held_margin_m`, within `held_radius_m` of the palm, and it moves with the hand
-(relative speed under HELD_SPEED_M_S), so a falling object is not counted.
+`held_margin_m`, within `held_radius_m` of the palm, it moves with the hand
+(relative speed under HELD_SPEED_M_S), so a falling object is not counted, and
+the hand carries it: it touches the hand, or touches an object that is held. So
+the top of a heap that stands above the rim, near the hand but off it, is not held
+("the hand holds two or more objects in the air", the paper's success).
 
 Contact parts are bits of `contact_parts` (one uint16 per object):
   bit 0            palm
@@ -63,6 +66,16 @@ def _contact_bit(model, data, contact, geom: int, kind: str, k: int) -> int:
     return finger_bit(k, kind)
 
 
+def carried_by_hand(in_air: np.ndarray, touches_hand: np.ndarray, touching: np.ndarray) -> np.ndarray:
+    """Objects in the air that the hand carries: touching it, or touching one it carries, transitively."""
+    held = in_air & touches_hand
+    while True:
+        grown = held | (in_air & touching[:, held].any(axis=1))
+        if (grown == held).all():
+            return held
+        held = grown
+
+
 def evaluate(model: mujoco.MjModel, data: mujoco.MjData, layout: SceneLayout, config: GraspConfig,
              outside_at_start: np.ndarray | None = None) -> dict:
     """Outcome fields of one grasp from its final state (mj_forward must have run);
@@ -72,10 +85,9 @@ def evaluate(model: mujoco.MjModel, data: mujoco.MjData, layout: SceneLayout, co
     obj_vel = data.qvel[layout.object_dof].reshape(n, 6)[:, :3]
     hand_vel = data.qvel[layout.wrist_dof[:3]]
     palm_pos, palm_rot = data.xpos[layout.palm_body], data.xmat[layout.palm_body].reshape(3, 3)
-    held = ((pos[:, 2] > layout.rim_z + config.held_margin_m)
-            & (np.linalg.norm(pos - palm_pos, axis=1) < config.held_radius_m)
-            & (np.linalg.norm(obj_vel - hand_vel, axis=1) < HELD_SPEED_M_S))
-
+    in_air = ((pos[:, 2] > layout.rim_z + config.held_margin_m)
+              & (np.linalg.norm(pos - palm_pos, axis=1) < config.held_radius_m)
+              & (np.linalg.norm(obj_vel - hand_vel, axis=1) < HELD_SPEED_M_S))
     body_to_obj = {int(b): i for i, b in enumerate(layout.object_bodies)}
     hand_parts = hand_geom_parts(model)
     contact_parts = np.zeros(n, np.uint16)
@@ -89,6 +101,7 @@ def evaluate(model: mujoco.MjModel, data: mujoco.MjData, layout: SceneLayout, co
             if obj is not None and int(geom) in hand_parts:
                 kind, k = hand_parts[int(geom)]
                 contact_parts[obj] |= np.uint16(1 << _contact_bit(model, data, c, int(geom), kind, k))
+    held = carried_by_hand(in_air, contact_parts != 0, touching)
     thrown_out = ~held & outside_bin(layout, pos)
     if outside_at_start is not None:
         thrown_out &= ~outside_at_start
