@@ -1,4 +1,5 @@
-"""Read access to a mogx data set (DIR/grasps.h5): lazy, filterable, no pickle.
+"""Read access to a mogx data set (DIR/grasps.h5): lazy, filterable, no pickle, checked against the
+record schema (mogx/rollout/record.py) on open.
 
     ds = mogx.dataset.open("runs/demo")
     ds.fields                      # column names
@@ -14,7 +15,9 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-SCHEMA_VERSION = 1
+from mogx.rollout import record
+from mogx.rollout.record import SCHEMA_VERSION
+
 FILE_NAME = "grasps.h5"
 
 
@@ -39,6 +42,11 @@ class Dataset:
         self.path = path
         self.attrs = dict(self._file.attrs)
         self.config = json.loads(self.attrs["config"])
+        problems = record.check_file({k: v for k, v in self._file.items() if isinstance(v, h5py.Dataset)},
+                                     int(self.config["n_objects"]))
+        if problems:
+            self._file.close()
+            raise ValueError(f"{path} does not hold the fields of schema version {SCHEMA_VERSION}: {problems}")
 
     @property
     def fields(self) -> list[str]:

@@ -10,6 +10,10 @@ import numpy as np
 import pytest
 
 import mogx.dataset
+from mogx.collect import command, errors, schedule, shards, store
+from mogx.collect.run import RunConfig
+from mogx.rollout import record
+from mogx.rollout.config import GraspConfig
 
 # a tiny, quick config: 10 spheres, short closing
 TINY = ["--objects", "sphere", "--sizes", "large", "--n-objects", "10", "--seed", "3", "--quiet"]
@@ -73,8 +77,6 @@ def test_sigkill_then_resume_gives_identical_rows(reference, tmp_path):
 
 def test_successes_goal_stops_at_the_nth_success(tmp_path, monkeypatch):
     """With a stand-in engine whose successes are known, the run stops at the 3rd, for any batch."""
-    import mogx.collect as collect
-
     class FakeEngine:
         def __init__(self, *args, **kwargs):
             pass
@@ -82,23 +84,25 @@ def test_successes_goal_stops_at_the_nth_success(tmp_path, monkeypatch):
         def run(self, ids):
             ids = np.asarray(ids)
             success = ids % 5 == 2  # ids ...2, ...7, ...12 succeed
-            return {"grasp_id": ids, "success": success, "held_count": np.where(success, 2, 0)}
+            rows = record.blank_columns(len(ids), n_objects=10)
+            rows.update(grasp_id=ids, success=success, held_count=np.where(success, 2, 0))
+            return rows
 
-    monkeypatch.setattr(collect, "GraspEngine", FakeEngine)
-    monkeypatch.setattr(collect, "scene_xml", lambda *a: "<mujoco/>")
+    monkeypatch.setattr(shards, "GraspEngine", FakeEngine)
+    monkeypatch.setattr(store, "scene_xml", lambda *a: "<mujoco/>")
     for batch in (4, 7):
-        run = collect.RunConfig(streams=(("sphere", "large"),), attempts=None, successes=3, max_attempts=300,
-                                n_objects=10, seed=0, grasp=collect.GraspConfig())
+        run = RunConfig(streams=(("sphere", "large"),), attempts=None, successes=3, max_attempts=300,
+                        n_objects=10, seed=0, grasp=GraspConfig())
         out = tmp_path / f"b{batch}"
-        collect._prepare_dir(out, run, overwrite=False)
-        collect.collect(run, out, "native", batch, quiet=True)
+        store.prepare_dir(out, run, overwrite=False)
+        schedule.collect(run, out, "native", batch, quiet=True)
         with mogx.dataset.open(out) as ds:
             assert ds["success"].sum() == 3 and ds["success"][-1] and len(ds) == 13
     # a kind that never succeeds stops at max_attempts instead of running forever
-    run = collect.RunConfig(streams=(("sphere", "large"),), attempts=None, successes=30, max_attempts=20,
-                            n_objects=10, seed=0, grasp=collect.GraspConfig())
-    collect._prepare_dir(tmp_path / "cap", run, overwrite=False)
-    collect.collect(run, tmp_path / "cap", "native", 7, quiet=True)
+    run = RunConfig(streams=(("sphere", "large"),), attempts=None, successes=30, max_attempts=20,
+                    n_objects=10, seed=0, grasp=GraspConfig())
+    store.prepare_dir(tmp_path / "cap", run, overwrite=False)
+    schedule.collect(run, tmp_path / "cap", "native", 7, quiet=True)
     with mogx.dataset.open(tmp_path / "cap") as ds:
         assert len(ds) == 20 and ds["success"].sum() == 4
 
@@ -123,26 +127,22 @@ def test_bad_input_exits_2_with_a_message(args, message, tmp_path):
 
 
 def test_mjx_warp_without_its_package_exits_2_before_writing_anything(monkeypatch, tmp_path, capsys):
-    from mogx import collect
-
     monkeypatch.setitem(sys.modules, "warp", None)  # as on a machine without the warp extra
     with pytest.raises(SystemExit) as stop:
-        collect.main([*TINY, "--backend", "mjx-warp", "--out", str(tmp_path / "x")])
+        command.main([*TINY, "--backend", "mjx-warp", "--out", str(tmp_path / "x")])
     error = capsys.readouterr().err
     assert stop.value.code == 2 and "pip install 'mogx[warp]'" in error and "auto, native, mjx" in error
     assert not (tmp_path / "x").exists()
 
 
 def test_streams_of_mixed_kinds_take_each_kinds_own_sizes():
-    import mogx.collect as collect
-
-    args = collect._parser().parse_args(["--objects", "sphere,coin", "--attempts", "3"])
-    assert collect._run_config(args).streams == (("sphere", "large"), ("coin", "real"))
-    args = collect._parser().parse_args(["--preset", "everyday", "--objects", "coin,cone"])
-    assert collect._run_config(args).streams == (("coin", "real"), ("cone", "small"), ("cone", "large"))
-    args = collect._parser().parse_args(["--objects", "coin", "--sizes", "small"])
+    args = command._parser().parse_args(["--objects", "sphere,coin", "--attempts", "3"])
+    assert command._run_config(args).streams == (("sphere", "large"), ("coin", "real"))
+    args = command._parser().parse_args(["--preset", "everyday", "--objects", "coin,cone"])
+    assert command._run_config(args).streams == (("coin", "real"), ("cone", "small"), ("cone", "large"))
+    args = command._parser().parse_args(["--objects", "coin", "--sizes", "small"])
     with pytest.raises(ValueError, match="valid sizes: real"):
-        collect._run_config(args)
+        command._run_config(args)
 
 
 def test_other_config_on_existing_dir_is_refused_and_untouched(reference, tmp_path):
@@ -174,14 +174,12 @@ def test_parts_without_their_run_state_or_a_broken_run_file_are_refused_and_unto
 def test_resuming_on_another_backend_is_refused(reference, tmp_path):
     import shutil
 
-    from mogx import collect
-
     copy = tmp_path / "copy"
     shutil.copytree(reference, copy, symlinks=True)
-    run = collect._run_config(collect._parser().parse_args([*TINY, "--attempts", "12", "--batch", "4"]))
-    with pytest.raises(collect.UsageError, match="collected on the native backend and this run would use mjx"):
-        collect._prepare_dir(copy, run, overwrite=False, backend="mjx")
-    collect._prepare_dir(copy, run, overwrite=False, backend="native")  # the same backend resumes
+    run = command._run_config(command._parser().parse_args([*TINY, "--attempts", "12", "--batch", "4"]))
+    with pytest.raises(errors.UsageError, match="collected on the native backend and this run would use mjx"):
+        store.prepare_dir(copy, run, overwrite=False, backend="mjx")
+    store.prepare_dir(copy, run, overwrite=False, backend="native")  # the same backend resumes
 
 
 def test_unwritable_out_exits_2(tmp_path):
@@ -209,9 +207,7 @@ def test_dataset_open_refuses_foreign_files(tmp_path):
 def test_a_full_disk_stops_with_a_message_and_keeps_what_was_written(reference, tmp_path, monkeypatch, capsys):
     import errno
 
-    from mogx import collect
-
-    write, calls = collect.Store._write, []
+    write, calls = store.Store._write, []
 
     def write_until_the_disk_fills(store, part, rows):
         calls.append(part)
@@ -221,14 +217,14 @@ def test_a_full_disk_stops_with_a_message_and_keeps_what_was_written(reference, 
             raise OSError(errno.ENOSPC, "No space left on device")
         write(store, part, rows)
 
-    monkeypatch.setattr(collect.Store, "_write", write_until_the_disk_fills)
+    monkeypatch.setattr(store.Store, "_write", write_until_the_disk_fills)
     monkeypatch.setenv("JAX_PLATFORMS", "cpu")
     args = [*TINY, "--attempts", "12", "--batch", "4", "--out", str(tmp_path)]
-    assert collect.main(args) == 1
+    assert command.main(args) == 1
     assert "No space left on device" in capsys.readouterr().err
     with mogx.dataset.open(tmp_path) as ds:  # the first part is there, whole
         assert len(ds) == 4
-    monkeypatch.setattr(collect.Store, "_write", write)  # space again: the same command resumes
-    assert collect.main(args) == 0
+    monkeypatch.setattr(store.Store, "_write", write)  # space again: the same command resumes
+    assert command.main(args) == 0
     _assert_same_rows(_rows(reference), _rows(tmp_path))
     assert not list(tmp_path.glob("parts/*.tmp*"))

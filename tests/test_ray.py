@@ -13,8 +13,11 @@ import time
 import numpy as np
 import pytest
 
-import mogx.collect as collect
 import mogx.dataset
+from mogx.collect import command, schedule, shards, store
+from mogx.collect.run import RunConfig
+from mogx.rollout import record
+from mogx.rollout.config import GraspConfig
 
 from test_collect import TINY, _assert_same_rows, _collect, _rows  # its tiny config, run the same way
 
@@ -26,14 +29,16 @@ needs_ray = pytest.mark.skipif(importlib.util.find_spec("ray") is None, reason="
 def _stand_in_shard(engines, spec, ids):
     """A shard's rows without simulating: the grasps whose id ends in 2 or 7 succeed."""
     success = ids % 5 == 2
-    return {"grasp_id": ids, "success": success, "held_count": np.where(success, 2, 0)}
+    rows = record.blank_columns(len(ids), n_objects=10)
+    rows.update(grasp_id=ids, success=success, held_count=np.where(success, 2, 0))
+    return rows
 
 
 class Died(Exception):
     pass
 
 
-class Scrambled(collect.LocalShards):
+class Scrambled(shards.LocalShards):
     """Several shards in flight, finished in a random order, as on a cluster; optionally dies after some."""
 
     window = 4
@@ -52,17 +57,17 @@ class Scrambled(collect.LocalShards):
 
 @pytest.fixture
 def fake(monkeypatch):
-    monkeypatch.setattr(collect, "run_shard", _stand_in_shard)
-    monkeypatch.setattr(collect, "scene_xml", lambda *a: "<mujoco/>")
+    monkeypatch.setattr(shards, "run_shard", _stand_in_shard)
+    monkeypatch.setattr(store, "scene_xml", lambda *a: "<mujoco/>")
 
 
-def _run(tmp_path, name, goal: dict, shards=None, batch=3):
-    run = collect.RunConfig(streams=(("sphere", "large"), ("cone", "small")), attempts=goal.get("attempts"),
-                            successes=goal.get("successes"), max_attempts=goal.get("max_attempts"),
-                            n_objects=10, seed=0, grasp=collect.GraspConfig())
+def _run(tmp_path, name, goal: dict, source=None, batch=3):
+    run = RunConfig(streams=(("sphere", "large"), ("cone", "small")), attempts=goal.get("attempts"),
+                    successes=goal.get("successes"), max_attempts=goal.get("max_attempts"),
+                    n_objects=10, seed=0, grasp=GraspConfig())
     out = tmp_path / name
-    collect._prepare_dir(out, run, overwrite=False)
-    collect.collect(run, out, "native", batch, quiet=True, shards=shards)
+    store.prepare_dir(out, run, overwrite=False)
+    schedule.collect(run, out, "native", batch, quiet=True, shards=source)
     return out
 
 
@@ -110,7 +115,7 @@ def test_a_crash_before_a_save_resumes_to_the_same_rows(fake, tmp_path, monkeypa
     """The driver dies before the first save, or before the save that cuts a stream at its goal."""
     goal = dict(successes=2, max_attempts=300)
     in_order = _rows(_run(tmp_path, "in_order", goal))
-    save = collect.RunState.save
+    save = store.RunState.save
     # the cut leaves ids 6 and 7 of the shard 6, 7, 8: the first save that lists a part of 2 applies it
     crash_if = {"first": lambda parts: True, "cut": lambda parts: any(p.count == 2 for p in parts)}
     for name, crash in crash_if.items():
@@ -119,17 +124,17 @@ def test_a_crash_before_a_save_resumes_to_the_same_rows(fake, tmp_path, monkeypa
                 raise Died()
             save(self, parts)
 
-        monkeypatch.setattr(collect.RunState, "save", failing_save)
+        monkeypatch.setattr(store.RunState, "save", failing_save)
         with pytest.raises(Died):
             _run(tmp_path, name, goal, Scrambled(0, chunk=3))
-        monkeypatch.setattr(collect.RunState, "save", save)
+        monkeypatch.setattr(store.RunState, "save", save)
         _assert_same_rows(in_order, _rows(_run(tmp_path, name, goal, Scrambled(1, chunk=3))))
 
 
 # --- bad input, no Ray installed ----------------------------------------------------------------
 def _main_exit(capsys, *args) -> tuple[int, str]:
     with pytest.raises(SystemExit) as exit_info:
-        collect.main([*TINY, "--attempts", "2", *args])
+        command.main([*TINY, "--attempts", "2", *args])
     return exit_info.value.code, capsys.readouterr().err
 
 

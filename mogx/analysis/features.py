@@ -9,13 +9,15 @@ import warnings
 import numpy as np
 
 from mogx.models import barrett_constants as bh
+from mogx.rollout import record
 from mogx.rollout.evaluate import PART_NAMES
 
 RECORD_FIELDS = ("grasp_id", "object", "size", "held_count", "held_mask", "joint_angles", "finger_target_final",
                  "contact_parts", "held_contacts", "held_pose_palm", "tactile")
-SPREAD, PROXIMAL, DISTAL = slice(0, 1), slice(2, 5), slice(5, 8)  # in bh.HAND_JOINTS order
-N_CELLS = bh.TACTILE_GRID[0] * bh.TACTILE_GRID[1]
-PADS = ("palm", "f1_tip", "f2_tip", "f3_tip")  # the order of the 96 tactile cells
+# positions in joint_angles: the spread (both spread joints move together: the first), proximal, distal
+SPREAD = record.index("joint_angles", bh.SPREAD_JOINTS[0])
+PROXIMAL = record.index("joint_angles", *bh.PROXIMAL_JOINTS)
+DISTAL = record.index("joint_angles", *bh.DISTAL_JOINTS)
 
 
 def grasp_records(ds, rows: np.ndarray) -> dict:
@@ -34,7 +36,7 @@ def feature_names() -> list[str]:
     return (["spread_rad"] + [f"f{k}_proximal_rad" for k in bh.FINGERS] + [f"f{k}_distal_rad" for k in bh.FINGERS]
             + [f"f{k}_lag_rad" for k in bh.FINGERS]
             + [f"touch_{p}" for p in PART_NAMES]
-            + [f"tactile_{p}_log_n" for p in PADS]
+            + [f"tactile_{p}_log_n" for p in record.TACTILE_PADS]
             + ["held_count", "object_contacts_per_pair"]
             + [f"centroid_{a}_m" for a in "xyz"] + [f"extent_{a}_m" for a in "xyz"])
 
@@ -48,7 +50,7 @@ def feature_matrix(records: dict) -> np.ndarray:
     lag = records["finger_target_final"] - joints[:, PROXIMAL]
     touch = part_touch(records["contact_parts"]) & held[..., None]
     touch_fraction = touch.sum(1) / np.maximum(held_count, 1)[:, None]
-    pads = np.nan_to_num(records["tactile"]).reshape(len(joints), len(PADS), N_CELLS).sum(2)
+    pads = np.nan_to_num(records["tactile"]).reshape(len(joints), len(record.TACTILE_PADS), record.TACTILE_CELLS).sum(2)
     pairs = np.maximum(held_count * (held_count - 1) / 2, 1)
     object_contacts = np.triu(records["held_contacts"], 1).sum((1, 2)) / pairs
     position = np.where(held[..., None], records["held_pose_palm"][..., :3], np.nan)

@@ -1,14 +1,12 @@
 """Rendered examples: grasps of a data set replayed on native and drawn offscreen (OSMesa without a GPU)."""
 
 import dataclasses
-import json
 
 import numpy as np
 
 from mogx.models import barrett_constants as bh
 from mogx.models.render import look_at, render_rgb
-from mogx.models.scene import SceneConfig
-from mogx.rollout.config import GraspConfig
+from mogx.collect.run import stream_configs
 from mogx.rollout.engine import GraspEngine
 
 
@@ -22,8 +20,7 @@ class Replayer:
 
     def engine(self, kind: str, size: str) -> GraspEngine:
         if (kind, size) not in self.engines:
-            grasp = GraspConfig.from_json(json.dumps(self.config["grasp"]))
-            scene = SceneConfig(kind, size, int(self.config["n_objects"]))
+            grasp, scene = stream_configs(self.config, kind, size)
             self.engines[kind, size] = GraspEngine(scene, grasp, seed=int(self.config["seed"]), backend="native")
         return self.engines[kind, size]
 

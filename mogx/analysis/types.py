@@ -13,7 +13,7 @@ import dataclasses
 
 import numpy as np
 
-from mogx.analysis.features import PROXIMAL, part_touch
+from mogx.analysis.features import PROXIMAL, SPREAD, part_touch
 from mogx.models import barrett_constants as bh
 from mogx.rollout.evaluate import PALM, finger_bit
 
@@ -162,7 +162,7 @@ def label_grasp(held_mask, held_contacts, contact_parts, joint_angles, finger_ta
     if held_mask.sum() < 1:
         return counts
     touch = part_touch(np.asarray(contact_parts)) & held_mask[:, None]
-    spread = float(joint_angles[0])
+    spread = float(np.asarray(joint_angles)[SPREAD][0])
     proximal = np.asarray(joint_angles)[PROXIMAL]
     stopped = int((np.asarray(finger_target_final) - proximal >= t.resistance_lag_rad).sum())
     groups = object_groups(held_mask, np.asarray(held_contacts))

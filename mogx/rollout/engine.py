@@ -4,7 +4,7 @@
     results = engine.run(np.arange(256))        # dict of per-grasp arrays
     engine.replay(17)                           # grasp 17 again, on native
 
-Both backends return the same columns (docs/dataset.md); the engine knows no
+Every backend returns the same columns (the record, mogx/rollout/record.py); the engine knows no
 files: collection writes them.
 """
 
@@ -20,7 +20,7 @@ import numpy as np
 
 from mogx.models.objects import object_model
 from mogx.models.scene import SceneConfig, compile_scene, settled_piles
-from mogx.rollout import policy
+from mogx.rollout import policy, record
 from mogx.rollout.config import GraspConfig
 from mogx.rollout.scene_state import SceneLayout, initial_state, object_positions, outside_bin, pile_top_z
 
@@ -89,15 +89,12 @@ class GraspEngine:
                              float(schedule["hover_z"][g]), self.config.preshape_rad)
 
     def empty_outcome(self) -> dict:
-        n = self.layout.n_objects
-        return dict(held_mask=np.zeros(n, bool), held_count=0, success=False, thrown_count=0,
-                    joint_angles_lifted=np.full(8, np.nan), strain_gauge=np.full(3, np.nan),
-                    tactile=np.full(96, np.nan), contact_parts=np.zeros(n, np.uint16),
-                    held_contacts=np.zeros((n, n), bool), held_pose_palm=np.full((n, 7), np.nan))
+        """The outcome of a grasp that diverged: every outcome field of the record blank."""
+        return record.blank_outcome(self.layout.n_objects)
 
     # --- running ------------------------------------------------------------------------
     def run(self, grasp_ids, on_done=None) -> dict:
-        """Runs the grasps and returns per-grasp columns (docs/dataset.md), in the order given.
+        """Runs the grasps and returns the record's columns (mogx/rollout/record.py), in the order given.
 
         on_done(record, data), if given, is called as each grasp ends, with its
         outcome and its final MjData (None if it diverged), valid only during the call.
@@ -117,10 +114,9 @@ class GraspEngine:
                 self._mjx = mjx_backend.MjxRunner(self, impl="warp" if self.backend == "mjx-warp" else "jax")
             records = self._mjx.run(planned, self.batch_size, on_done)
         keys, plan, schedule = planned
-        out = {"grasp_id": grasp_ids, "key": keys.astype(np.uint32), **plan, **schedule}
-        for field in records[0]:
-            out[field] = np.stack([np.asarray(r[field]) for r in records])
-        return out
+        outcome = {field: np.stack([np.asarray(r[field]) for r in records]) for field in records[0]}
+        return record.columns(self.layout.n_objects, record.ENGINE_FIELDS,
+                              {"grasp_id": grasp_ids, "key": keys.astype(np.uint32), **plan, **schedule, **outcome})
 
     def replay(self, grasp_id: int, with_data: bool = False):
         """Re-simulates one grasp alone on native and returns its row (and its final MjData).
@@ -131,6 +127,6 @@ class GraspEngine:
         engine = copy.copy(self)  # shares the compiled model and the piles
         engine.backend, engine.batch_size, engine.nthread, engine._mjx = "native", 1, 1, None
         final = []
-        keep = lambda record, data: final.append(None if data is None else copy.copy(data))
+        keep = lambda outcome, data: final.append(None if data is None else copy.copy(data))
         row = {k: v[0] for k, v in engine.run([grasp_id], on_done=keep).items()}
         return (row, final[0]) if with_data else row

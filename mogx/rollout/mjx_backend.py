@@ -181,11 +181,10 @@ class MjxRunner:
             before, bad, ticks = np.asarray(before, np.float64), np.asarray(bad), np.asarray(ticks)
             for i in range(len(real)):
                 g = real[i]
-                record = dict(diverged=bool(bad[i]), joint_angles=before[i], n_ticks=int(ticks[i]),
+                record = engine.empty_outcome()  # what a diverged grasp keeps
+                record.update(diverged=bool(bad[i]), joint_angles=before[i], n_ticks=int(ticks[i]),
                               finger_target_final=target[i])
-                if bad[i]:
-                    record.update(engine.empty_outcome())
-                else:
+                if not bad[i]:
                     data.qpos[:], data.qvel[:], data.ctrl[:] = qpos[i], qvel[i], ctrl[i]
                     mujoco.mj_forward(model, data)
                     record.update(evaluate(model, data, layout, config, engine.pile_outside[plan["pile"][g]]))

@@ -82,12 +82,11 @@ def run(engine, planned, batch_size: int, nthread: int = 0, on_done=None) -> lis
         finished = active[over[active]]
         for slot in finished:
             g = grasp_of_slot[slot]
-            record = dict(diverged=bool(bad[slot]), joint_angles=joints_before[slot].copy(), n_ticks=int(tick[slot]),
+            record = engine.empty_outcome()  # what a diverged grasp keeps
+            record.update(diverged=bool(bad[slot]), joint_angles=joints_before[slot].copy(), n_ticks=int(tick[slot]),
                           finger_target_final=target[slot].copy())
             data = None
-            if bad[slot]:
-                record.update(engine.empty_outcome())
-            else:
+            if not bad[slot]:
                 data = batch.get_data(int(slot))
                 mujoco.mj_forward(model, data)
                 record.update(evaluate(model, data, layout, config, engine.pile_outside[plan["pile"][g]]))

@@ -1,6 +1,6 @@
 """Sharded collection on a Ray cluster: what runs `python -m mogx.collect ... --ray ADDRESS`.
 
-The driver (mogx.collect) plans the shards of grasp ids and writes every part, the
+The driver (mogx.collect.schedule) plans the shards of grasp ids and writes every part, the
 index and the run state; a Ray task only simulates one shard and returns its rows,
 so the cluster's machines need no shared filesystem. Ray runs a shard again when
 its worker dies (max_retries); the driver keeps one result per shard, so no grasp
@@ -11,13 +11,14 @@ import re
 import socket
 import warnings
 
-from mogx.collect import EngineSpec, ShardFailed, UsageError, run_shard
+from mogx.collect.errors import ShardFailed, UsageError
+from mogx.collect.shards import EngineSpec, run_shard
 from mogx.rollout.engine import MJX_BACKENDS
 
 INSTALL = "pip install 'mogx[ray]'"
 ADDRESSES = "local (start Ray on this machine), auto (join the running cluster) or HOST:PORT"
 MAX_RETRIES = 3  # runs of a shard after the first, when its worker dies
-_ENGINES: dict = {}  # per worker process: the next shard of the same kind reuses the scene
+_ENGINES: dict = {}  # per worker process: a later shard of the same stream reuses the scene
 
 
 def import_ray():
@@ -59,7 +60,7 @@ def shard_task(spec: EngineSpec, ids):
     return run_shard(_ENGINES, spec, ids)
 
 
-class RayShards:
+class RayShards:  # a mogx.collect.shards.ShardSource
     """Runs the shards as Ray tasks: one CPU each on native (1 mujoco thread), one GPU each on mjx.
 
     --backend auto is mjx when the cluster has GPUs and native otherwise, for the whole

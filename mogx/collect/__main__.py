@@ -1,0 +1,5 @@
+import sys
+
+from mogx.collect.command import main
+
+sys.exit(main())

@@ -1,0 +1,53 @@
+"""What a run is: its streams (kinds and sizes), goal, seed and settings, and each stream's configs."""
+
+import dataclasses
+import hashlib
+import json
+
+from mogx.models.objects import OBJECT_KINDS, sizes_of
+from mogx.models.scene import SceneConfig
+from mogx.rollout.config import GraspConfig
+from mogx.rollout.settings import apply_settings
+
+STREAMS = [(k, s) for k in OBJECT_KINDS for s in sizes_of(k)]  # a global index for grasp ids
+IDS_PER_STREAM = 10_000_000
+
+
+def stream_base(stream: tuple[str, str]) -> int:
+    """The grasp id of a stream's first attempt."""
+    return STREAMS.index(stream) * IDS_PER_STREAM
+
+
+@dataclasses.dataclass(frozen=True)
+class RunConfig:
+    streams: tuple  # ((kind, size), ...) in collection order
+    attempts: int | None
+    successes: int | None
+    max_attempts: int | None  # with successes: give a kind and size up after this many attempts
+    n_objects: int
+    seed: int
+    grasp: GraspConfig  # with the grasp's settings applied
+    settings: dict = dataclasses.field(default_factory=dict)  # --set NAME=VALUE, as parse_settings reads them
+
+    def as_json(self) -> dict:
+        d = dataclasses.asdict(self)
+        d["grasp"] = json.loads(self.grasp.to_json())
+        d["settings"] = json.loads(json.dumps(self.settings))  # tuples as lists, as read back
+        if not self.settings:
+            del d["settings"]  # so that a run without settings keeps the digest it had before --set
+        return d
+
+    def digest(self) -> str:
+        return hashlib.sha256(json.dumps(self.as_json(), sort_keys=True).encode()).hexdigest()[:16]
+
+    def stream_configs(self, kind: str, size: str) -> tuple[GraspConfig, SceneConfig]:
+        return stream_configs(self.as_json(), kind, size)
+
+
+def stream_configs(config: dict, kind: str, size: str) -> tuple[GraspConfig, SceneConfig]:
+    """The grasp and scene configs of one stream of a run, from the run's config as recorded
+    (RunConfig.as_json, run.json, a data set's `config` attribute): the one way every part of
+    collection and analysis builds them."""
+    grasp = GraspConfig.from_json(json.dumps(config["grasp"]))
+    scene = SceneConfig(kind, size, int(config["n_objects"]))
+    return apply_settings(grasp, scene, config.get("settings", {}))

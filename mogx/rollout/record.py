@@ -1,0 +1,156 @@
+"""The per-grasp record: every field of a data set row, defined once.
+
+The engine fills the fields of origin "id", "plan", "schedule" and "outcome"
+(the backends the outcome, `evaluate` most of it), the collection adds "stream"
+(object and size), the store writes the lot, `mogx.dataset` checks a file
+against it and the analysis reads its layouts (`index`) from it. Adding a field:
+one `Field` here, the code that computes it, and its row in docs/dataset.md
+(tests/test_record.py prints the row it expects).
+
+Shapes are per grasp; "n" stands for the objects per bin.
+"""
+
+import dataclasses
+
+import numpy as np
+
+from mogx.models import barrett_constants as bh
+
+SCHEMA_VERSION = 1
+ORIGINS = ("id", "stream", "plan", "schedule", "outcome")
+TACTILE_PADS = ("palm", "f1_tip", "f2_tip", "f3_tip")  # the order of the tactile cells
+TACTILE_CELLS = bh.TACTILE_GRID[0] * bh.TACTILE_GRID[1]  # a 4 x 6 grid a pad
+
+
+@dataclasses.dataclass(frozen=True)
+class Field:
+    name: str
+    shape: tuple  # per grasp: ints and "n" (objects per bin)
+    dtype: str  # numpy dtype name
+    unit: str
+    meaning: str
+    labels: tuple = ()  # names of the last axis' entries, where they have names
+    origin: str = ""  # who fills it: one of ORIGINS
+
+    def shape_for(self, n_objects: int) -> tuple:
+        return tuple(n_objects if d == "n" else d for d in self.shape)
+
+    def blank(self, n_objects: int) -> np.ndarray:
+        """The value of a grasp that has none (a diverged one): NaN for floats, else zeros."""
+        fill = np.nan if np.dtype(self.dtype).kind == "f" else 0
+        return np.full(self.shape_for(n_objects), fill, self.dtype)
+
+
+def _fields(origin: str, *rows) -> list[Field]:
+    return [Field(*row, origin=origin) for row in rows]
+
+
+FIELDS = (
+    _fields("id",
+            ("grasp_id", (), "int64", "", "unique id: stream index x 10^7 + attempt number; the grasp's key is "
+                                          "fold_in(PRNGKey(seed), grasp_id)"),
+            ("key", (2,), "uint32", "", "that key (replay needs only it, the config and the seed)"))
+    + _fields("stream",
+              ("object", (), "S24", "", "object kind"),
+              ("size", (), "S8", "", "object size"))
+    + _fields("plan",
+              ("x_m", (), "float32", "m", "wrist position over the bin centre, x"),
+              ("y_m", (), "float32", "m", "wrist position over the bin centre, y"),
+              ("yaw_rad", (), "float32", "rad", "wrist yaw"),
+              ("spread_rad", (), "float32", "rad", "finger spread"),
+              ("depth_m", (), "float32", "m", "palm depth below the pile's top aimed for"),
+              ("pile", (), "int32", "", "index of the settled pile the grasp started from"),
+              ("stop_tick", (), "int32", "ticks", "closing ticks before the random stop"))
+    + _fields("schedule",
+              ("hover_z", (), "float32", "m", "wrist height at the start"),
+              ("goal_z", (), "float32", "m", "wrist height at the bottom of the descent"),
+              ("lift_z", (), "float32", "m", "wrist height at the end of the lift"),
+              ("t_descend", (), "int32", "ticks", "end of the descent"),
+              ("t_close_end", (), "int32", "ticks", "end of the closing"),
+              ("t_lift_end", (), "int32", "ticks", "end of the lift"),
+              ("t_end", (), "int32", "ticks", "end of the hold"))
+    + _fields("outcome",
+              ("success", (), "bool", "", "held_count >= 2"),
+              ("held_count", (), "int64", "", "objects held after the lift and hold"),
+              ("held_mask", ("n",), "bool", "", "which objects were held"),
+              ("thrown_count", (), "int64", "", "objects not held whose centre ended outside the bin's inner square "
+                                                "and began inside it: thrown out by the approach, the closing or the "
+                                                "lift (an object a settled pile left on a wall's top does not count)"),
+              ("diverged", (), "bool", "", "the simulation blew up (non-finite or > 1e10, or a MuJoCo warning); "
+                                           "never a success"),
+              ("n_ticks", (), "int64", "ticks", "ticks simulated: t_end, or fewer when the grasp ended early because "
+                                                "nothing could be held any more (`GraspConfig.early_end`; the fields "
+                                                "\"after the hold\" are then read at that tick)"),
+              ("joint_angles", (len(bh.HAND_JOINTS),), "float64", "rad", "hand joints when closing stopped, before the lift: "
+                                                       + ", ".join(bh.HAND_JOINTS), bh.HAND_JOINTS),
+              ("joint_angles_lifted", (len(bh.HAND_JOINTS),), "float64", "rad", "the same after the lift and hold", bh.HAND_JOINTS),
+              ("finger_target_final", (len(bh.FINGERS),), "float64", "rad", "last flexion target of each finger motor"),
+              ("strain_gauge", (len(bh.STRAIN_SENSORS),), "float64", "N m", "torque about each distal joint axis, after the hold"),
+              ("tactile", (len(TACTILE_PADS) * TACTILE_CELLS,), "float64", "N",
+               "touch cells: palm (24), then fingertips F1, F2, F3 (24 each), 4 x 6 grids"),
+              ("contact_parts", ("n",), "uint16", "bits", "per held object, the hand parts it touches (bits in "
+                                                          "`mogx/rollout/evaluate.py`: palm; per finger proximal, "
+                                                          "distal, fingertip, side; other)"),
+              ("held_contacts", ("n", "n"), "bool", "", "which held objects touch each other"),
+              ("held_pose_palm", ("n", 7), "float64", "m, quat", "held objects' position and orientation in the "
+                                                                 "`bh_palm` frame (NaN if not held)"))
+)
+BY_NAME = {f.name: f for f in FIELDS}
+NAMES = tuple(BY_NAME)
+ENGINE_FIELDS = tuple(f.name for f in FIELDS if f.origin != "stream")  # what GraspEngine.run returns
+OUTCOME_FIELDS = tuple(f.name for f in FIELDS if f.origin == "outcome")
+assert len(BY_NAME) == len(FIELDS) and {f.origin for f in FIELDS} <= set(ORIGINS)
+
+
+def index(field: str, *labels: str) -> np.ndarray:
+    """Positions of the named entries on a field's last axis (e.g. joint names in joint_angles)."""
+    names = BY_NAME[field].labels
+    return np.array([names.index(label) for label in labels])
+
+
+def blank_outcome(n_objects: int) -> dict:
+    """A grasp's outcome fields at their blank values (what a diverged grasp records)."""
+    return {name: BY_NAME[name].blank(n_objects) for name in OUTCOME_FIELDS}
+
+
+def blank_columns(n_grasps: int, n_objects: int, names=ENGINE_FIELDS) -> dict:
+    """Columns of n grasps at blank values: a stand-in engine's rows, or an empty data set's."""
+    return {name: np.repeat(BY_NAME[name].blank(n_objects)[None], n_grasps, axis=0) for name in names}
+
+
+def columns(n_objects: int, names, values: dict) -> dict:
+    """`values` as the schema's columns `names`, in its dtypes; ValueError on a missing, extra or misshapen field.
+
+    A value is cast only where numpy casts it safely (int32 to int64, not float64 to float32)."""
+    problems = check_names(names, values)
+    if problems:
+        raise ValueError(f"grasp record: {problems}")
+    out = {}
+    for name in names:
+        spec = BY_NAME[name]
+        value = np.asarray(values[name])
+        if value.dtype.kind != np.dtype(spec.dtype).kind or not np.can_cast(value.dtype, spec.dtype, "safe"):
+            raise ValueError(f"grasp record: {name} is {value.dtype}, the schema says {spec.dtype}")
+        if value.shape[1:] != spec.shape_for(n_objects):
+            raise ValueError(f"grasp record: {name} has shape {value.shape[1:]} a grasp, the schema says "
+                             f"{spec.shape_for(n_objects)} (n = {n_objects})")
+        out[name] = value.astype(spec.dtype, copy=False)
+    return out
+
+
+def check_names(names, values) -> str:
+    """'' when `values` has exactly the fields `names`, else what is missing and extra."""
+    missing, extra = sorted(set(names) - set(values)), sorted(set(values) - set(names))
+    return "; ".join(f"{what} field(s) {', '.join(fields)}" for what, fields in (("missing", missing),
+                                                                                 ("extra", extra)) if fields)
+
+
+def check_file(datasets, n_objects: int) -> str:
+    """'' when the h5py datasets of a data set match the schema (names, per-grasp shapes, dtypes), else why not."""
+    problems = [check_names(NAMES, datasets)] if check_names(NAMES, datasets) else []
+    for name in set(NAMES) & set(datasets):
+        spec, data = BY_NAME[name], datasets[name]
+        if data.shape[1:] != spec.shape_for(n_objects) or data.dtype != np.dtype(spec.dtype):
+            problems.append(f"{name} is {data.dtype} {data.shape[1:]}, the schema says {spec.dtype} "
+                            f"{spec.shape_for(n_objects)}")
+    return "; ".join(problems)

@@ -1,0 +1,56 @@
+"""The record schema (mogx/rollout/record.py): docs/dataset.md lists its fields; columns are checked against it."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from mogx.rollout import record
+
+DOCS = Path(__file__).resolve().parents[1] / "docs" / "dataset.md"
+
+
+def _docs_rows() -> dict:
+    """{field: (shape, dtype, unit)} from the first table of docs/dataset.md (a row may name several fields)."""
+    text = DOCS.read_text().split("## Labels")[0]
+    rows = {}
+    for line in text.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) != 5 or cells[0] in ("field", "---"):
+            continue
+        for name in cells[0].split(","):
+            rows[name.strip()] = tuple(cells[1:4])
+    return rows
+
+
+def _expected(field: record.Field) -> tuple:
+    return " x ".join(["N", *map(str, field.shape)]), field.dtype, field.unit
+
+
+def test_docs_list_exactly_the_record_fields_with_their_shapes_dtypes_and_units():
+    docs = _docs_rows()
+    assert sorted(docs) == sorted(record.NAMES)
+    for field in record.FIELDS:
+        shape, dtype, unit = _expected(field)
+        assert docs[field.name] == (shape, dtype, unit), (
+            f"docs/dataset.md should have: | {field.name} | {shape} | {dtype} | {unit} | {field.meaning} |")
+
+
+def test_columns_refuse_a_missing_extra_or_misshapen_field():
+    rows = record.blank_columns(3, n_objects=4)
+    assert record.columns(4, record.ENGINE_FIELDS, rows)["held_mask"].shape == (3, 4)
+    with pytest.raises(ValueError, match="missing field.s. tactile"):
+        record.columns(4, record.ENGINE_FIELDS, {k: v for k, v in rows.items() if k != "tactile"})
+    with pytest.raises(ValueError, match="extra field.s. force"):
+        record.columns(4, record.ENGINE_FIELDS, {**rows, "force": np.zeros(3)})
+    with pytest.raises(ValueError, match=r"held_mask has shape \(5,\)"):
+        record.columns(4, record.ENGINE_FIELDS, {**rows, "held_mask": np.zeros((3, 5), bool)})
+    with pytest.raises(ValueError, match="x_m is float64, the schema says float32"):
+        record.columns(4, record.ENGINE_FIELDS, {**rows, "x_m": np.zeros(3)})
+
+
+def test_layouts_name_the_joints_and_a_diverged_grasp_is_blank():
+    assert list(record.index("joint_angles", "bh_j12", "bh_j22", "bh_j32")) == [2, 3, 4]
+    blank = record.blank_outcome(5)
+    assert set(blank) == set(record.OUTCOME_FIELDS)
+    assert np.isnan(blank["tactile"]).all() and blank["held_mask"].shape == (5,) and not blank["success"]
