@@ -228,3 +228,52 @@ def test_a_full_disk_stops_with_a_message_and_keeps_what_was_written(reference, 
     assert command.main(args) == 0
     _assert_same_rows(_rows(reference), _rows(tmp_path))
     assert not list(tmp_path.glob("parts/*.tmp*"))
+
+
+# --- --set NAME=VALUE ---------------------------------------------------------------------------
+NARROW = ["--set", "spread_range_rad=0,0.5", "--set", "depth_range_m=0.06,0.07"]
+
+
+def test_settings_are_recorded_and_give_the_rows_of_an_engine_with_them(tmp_path):
+    import json
+
+    from mogx.collect.run import stream_base
+    from mogx.models.scene import SceneConfig
+    from mogx.rollout.engine import GraspEngine
+    from mogx.rollout.settings import apply_settings
+
+    _collect(*NARROW, "--attempts", "4", "--batch", "2", "--out", str(tmp_path))
+    settings = {"spread_range_rad": [0, 0.5], "depth_range_m": [0.06, 0.07]}
+    assert json.loads((tmp_path / "run.json").read_text())["config"]["settings"] == settings
+    rows = _rows(tmp_path)
+    with mogx.dataset.open(tmp_path) as ds:
+        assert ds.config["settings"] == settings and ds.config["grasp"]["spread_range_rad"] == [0, 0.5]
+    assert (rows["spread_rad"] <= 0.5).all()
+    grasp, scene = apply_settings(GraspConfig(), SceneConfig("sphere", "large", n_objects=10),
+                                  {"spread_range_rad": (0, 0.5), "depth_range_m": (0.06, 0.07)})
+    engine = GraspEngine(scene, grasp, seed=3, backend="native")
+    expected = engine.run(stream_base(("sphere", "large")) + np.arange(4))
+    _assert_same_rows({**expected, "object": rows["object"], "size": rows["size"]}, rows)
+    # a changed setting on the same DIR is refused, naming what differs, and nothing is touched
+    result = _collect("--set", "spread_range_rad=0,0.6", "--attempts", "4", "--out", str(tmp_path), check=False)
+    assert result.returncode == 2 and "differs in: grasp, settings" in result.stderr
+    _assert_same_rows(rows, _rows(tmp_path))
+
+
+@pytest.mark.parametrize("setting,message", [
+    ("spread=1", "unknown setting 'spread'; valid settings: timestep_s"),
+    ("n_objects=many", "setting n_objects='many': expected an integer"),
+    ("spread_range_rad=1,0", "GraspConfig.spread_range_rad must be an interval"),
+    ("size_m", "must be NAME=VALUE"),
+])
+def test_a_bad_setting_exits_2_before_writing_anything(setting, message, tmp_path):
+    result = _collect("--set", setting, "--attempts", "2", "--out", str(tmp_path / "x"), check=False)
+    assert result.returncode == 2 and message in result.stderr, result.stderr
+    assert not (tmp_path / "x").exists()
+
+
+def test_n_objects_is_the_setting_n_objects():
+    parse = lambda *a: command._run_config(command._parser().parse_args(["--attempts", "2", *a]))
+    by_flag, by_setting = parse("--n-objects", "12"), parse("--set", "n_objects=12")
+    assert by_flag == by_setting and by_flag.n_objects == 12 and by_flag.digest() == by_setting.digest()
+    assert by_flag.stream_configs("sphere", "large")[1].n_objects == 12
