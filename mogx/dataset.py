@@ -4,6 +4,7 @@ record schema (mogx/rollout/record.py) on open.
     ds = mogx.dataset.open("runs/demo")
     ds.fields                      # column names
     ds["held_count"]               # a whole column (numpy)
+    ds.read("tactile", rows)       # only some rows of one
     rows = ds.select(object="sphere", size="large")
     ds.row(rows[0])                # one grasp as a dict
     ds.join("runs/demo/report/labels.h5")   # mogx.analyze's labels, aligned to the rows
@@ -59,6 +60,16 @@ class Dataset:
         if field not in self._file:
             raise KeyError(f"no field {field!r}; fields: {', '.join(self.fields)}")
         values = self._file[field][()]
+        return values.astype(str) if values.dtype.kind == "S" else values
+
+    def read(self, field: str, rows) -> np.ndarray:
+        """The given rows (indices) of a column, read without the rest of it."""
+        if field not in self._file:
+            raise KeyError(f"no field {field!r}; fields: {', '.join(self.fields)}")
+        data = self._file[field]
+        unique, where = np.unique(np.asarray(rows, np.int64), return_inverse=True)
+        values = data[unique] if len(unique) else np.zeros((0,) + data.shape[1:], data.dtype)
+        values = values[where.ravel()]
         return values.astype(str) if values.dtype.kind == "S" else values
 
     def select(self, object: str | None = None, size: str | None = None) -> np.ndarray:

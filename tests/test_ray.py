@@ -99,6 +99,36 @@ def test_shards_out_of_order_give_the_in_order_rows(fake, tmp_path, goal):
         assert len(in_order["grasp_id"]) == 2 * 8 and in_order["success"].sum() == 4
 
 
+class Recording(shards.LocalShards):
+    """This process's shards, with the stream of each submitted shard recorded."""
+
+    def __init__(self, chunk: int):
+        super().__init__("native", batch=chunk)
+        self.submitted = []
+
+    def submit(self, spec, ids):
+        self.submitted.append((spec.scene.kind, len(ids)))
+        return super().submit(spec, ids)
+
+
+def test_streams_advance_together_and_a_finished_one_takes_no_more_attempts(fake, tmp_path, monkeypatch):
+    """Spheres succeed at ids ending in 2 or 7, cones never: with --successes 2 the spheres stop after
+    their 3rd shard of 3 (ids 0-8), while the cones go on to --max-attempts; until then they alternate."""
+    def spheres_only(engines, spec, ids):
+        rows = _stand_in_shard(engines, spec, ids)
+        if spec.scene.kind == "cone":
+            rows["success"][:], rows["held_count"][:] = False, 0
+        return rows
+
+    monkeypatch.setattr(shards, "run_shard", spheres_only)
+    source = Recording(chunk=3)
+    out = _run(tmp_path, "interleaved", dict(successes=2, max_attempts=12), source)
+    kinds = [kind for kind, _ in source.submitted]
+    assert kinds == ["sphere", "cone"] * 3 + ["cone"]
+    with mogx.dataset.open(out) as ds:
+        assert len(ds.select(object="sphere")) == 8 and len(ds.select(object="cone")) == 12
+
+
 @pytest.mark.parametrize("goal", GOALS[:2], ids=["attempts", "successes"])
 def test_driver_that_dies_resumes_to_the_same_rows(fake, tmp_path, goal):
     in_order = _rows(_run(tmp_path, "in_order", goal))
@@ -285,3 +315,19 @@ def test_successes_goal_on_ray_local_stops_at_the_nth_success_as_one_process(tmp
     _assert_same_rows(one, ray)
     # one grasp a shard: a part per grasp up to the success, and the speculative shards past it are gone
     assert len(list((tmp_path / "ray" / "parts").glob("*.h5"))) == len(one["grasp_id"])
+
+
+def test_commits_are_batched_and_every_part_is_committed_at_the_end(fake, tmp_path, monkeypatch):
+    """With commits never due on time, a stream's end and the run's end commit: 2 saves for 6 parts, and the
+    index lists every row."""
+    saves, save = [], store.RunState.save
+    monkeypatch.setattr(store, "COMMIT_SHARE", 1e9)
+    monkeypatch.setattr(store.RunState, "save", lambda self, parts: (saves.append(len(parts)), save(self, parts)))
+    out = _run(tmp_path, "batched", dict(attempts=7), Scrambled(0, chunk=3))
+    assert len(saves) <= 2 and saves[-1] == 6  # at the first stream's end (with what is pending), at the other's
+    assert _rows_in_part_files(out) == 14
+    with mogx.dataset.open(out) as ds:
+        assert len(ds) == 14
+        rows = [5, 1, 5, 13]
+        np.testing.assert_array_equal(ds.read("grasp_id", rows), ds["grasp_id"][rows])
+        assert list(ds.read("object", rows)) == ["sphere", "sphere", "sphere", "cone"]

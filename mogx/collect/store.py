@@ -275,14 +275,16 @@ class Store:
             kind, size = self.run.streams[i]
             if f"{kind}_{size}" not in self.models:
                 self.models[f"{kind}_{size}"] = scene_xml(self.run.stream_configs(kind, size)[1])
-        write_index(self.out, [(self._path(p), p.count) for p in parts], self.attrs, self.models, self.run.n_objects)
+        write_index(self.out, [(self._path(p), p.count, *self.run.streams[p.stream]) for p in parts], self.attrs,
+                    self.models, self.run.n_objects)
 
 
-def write_index(out: Path, parts: list[tuple[Path, int]], attrs: dict, models: dict, n_objects: int) -> None:
-    """grasps.h5: one virtual dataset per record field over the (path, rows) parts, written to a temp name and
-    renamed; with no parts, empty datasets of the record's shapes."""
+def write_index(out: Path, parts: list[tuple[Path, int, str, str]], attrs: dict, models: dict, n_objects: int) -> None:
+    """grasps.h5 over the (path, rows, kind, size) parts, written to a temp name and renamed: a virtual dataset
+    per record field, but object and size, which the index holds itself (a part is one kind and size, and a
+    filter by kind then opens no part file); with no parts, empty datasets of the record's shapes."""
     tmp = out / f"{FILE_NAME}.tmp{os.getpid()}"
-    total = sum(n for _, n in parts)
+    total = sum(part[1] for part in parts)
     with h5py.File(tmp, "w", libver="latest") as f:
         for key, value in attrs.items():
             f.attrs[key] = value
@@ -294,9 +296,14 @@ def write_index(out: Path, parts: list[tuple[Path, int]], attrs: dict, models: d
             if not parts:
                 f.create_dataset(field.name, shape=(0,) + shape, dtype=field.dtype)
                 continue
+            if field.origin == "stream":
+                values = np.repeat([part[2 if field.name == "object" else 3].encode() for part in parts],
+                                   [part[1] for part in parts]).astype(field.dtype)
+                f.create_dataset(field.name, data=values, chunks=True, compression="gzip")
+                continue
             layout = h5py.VirtualLayout(shape=(total,) + shape, dtype=field.dtype)
             at = 0
-            for path, n in parts:
+            for path, n, _, _ in parts:
                 layout[at: at + n] = h5py.VirtualSource(os.path.relpath(path, out), field.name, shape=(n,) + shape)
                 at += n
             f.create_virtual_dataset(field.name, layout, fillvalue=None)
