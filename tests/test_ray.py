@@ -331,3 +331,29 @@ def test_commits_are_batched_and_every_part_is_committed_at_the_end(fake, tmp_pa
         rows = [5, 1, 5, 13]
         np.testing.assert_array_equal(ds.read("grasp_id", rows), ds["grasp_id"][rows])
         assert list(ds.read("object", rows)) == ["sphere", "sphere", "sphere", "cone"]
+
+
+def test_progress_shows_each_kinds_rate_and_the_runs_time_to_its_goal(monkeypatch):
+    import io
+
+    from mogx.collect import progress
+
+    class Counts:  # a store's counts: spheres 10 attempts 2 successes, cones none yet
+        attempts = staticmethod(lambda i: (10, 0)[i])
+        successes = staticmethod(lambda i: (2, 0)[i])
+        finished = staticmethod(lambda i: False)
+
+    run = RunConfig(streams=(("sphere", "large"), ("cone", "small")), attempts=None, successes=4,
+                    max_attempts=50, n_objects=10, seed=0, grasp=GraspConfig())
+    out = io.StringIO()  # not a terminal: log blocks
+    shown = progress.Progress(run, Counts(), quiet=False, out=out)
+    # spheres: 2 more successes at 1 in 5; cones: none yet, so up to their --max-attempts
+    assert shown.remaining_attempts(0) == 10 and shown.remaining_attempts(1) == 50
+    monkeypatch.setattr(progress, "LOG_EVERY_S", 0.0)
+    shown.update()
+    text = out.getvalue()
+    assert "sphere large: attempts 10 successes 2 (20.0%)" in text and "cone small: attempts 0" in text
+    assert "successes/s" in text
+    quiet = io.StringIO()
+    progress.Progress(run, Counts(), quiet=True, out=quiet).update()
+    assert quiet.getvalue() == ""

@@ -28,9 +28,9 @@ class Progress:
         n = range(len(self.run.streams))
         return sum(self.store.attempts(i) for i in n), sum(self.store.successes(i) for i in n)
 
-    def remaining_attempts(self, i: int) -> float | None:
-        """Attempts stream i still needs: exact for --attempts, from its success rate so far for --successes
-        (at most its --max-attempts); None before its first success."""
+    def remaining_attempts(self, i: int) -> float:
+        """Attempts stream i still needs: exact for --attempts; for --successes from its success rate so far,
+        at most its --max-attempts (all of them before its first success: a kind may never succeed)."""
         store, run = self.store, self.run
         if store.finished(i):
             return 0
@@ -38,7 +38,7 @@ class Progress:
         if run.attempts is not None:
             return run.attempts - attempts
         cap = run.max_attempts - attempts
-        return min(cap, (run.successes - successes) * attempts / successes) if successes else None
+        return min(cap, (run.successes - successes) * attempts / successes) if successes else cap
 
     def stream_line(self, i: int) -> str:
         a, s = self.store.attempts(i), self.store.successes(i)
@@ -50,9 +50,9 @@ class Progress:
         grasp_rate = (attempts - self.attempts_before) / elapsed
         line = (f"attempts {attempts} successes {successes} "
                 f"{(successes - self.successes_before) / elapsed:.3f} successes/s {grasp_rate:.2f} grasps/s")
-        remaining = [self.remaining_attempts(i) for i in range(len(self.run.streams))]
-        if grasp_rate > 0 and None not in remaining:
-            line += f" ETA {_duration(sum(remaining) / grasp_rate)}"
+        if grasp_rate > 0:
+            remaining = sum(self.remaining_attempts(i) for i in range(len(self.run.streams)))
+            line += f" ETA {_duration(remaining / grasp_rate)}"
         return line
 
     def update(self) -> None:
