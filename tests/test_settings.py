@@ -1,0 +1,102 @@
+"""Named settings (mogx.rollout.settings) and the approach levers they reach (policy)."""
+
+import dataclasses
+import json
+
+import jax
+import jax.numpy as jp
+import numpy as np
+import pytest
+
+from mogx.models.scene import BinConfig, SceneConfig
+from mogx.rollout import policy
+from mogx.rollout.config import GraspConfig
+from mogx.rollout.settings import apply_settings, parse_settings, setting_names
+
+
+def test_settings_reach_grasp_scene_and_bin_fields():
+    settings = parse_settings(["spread_range_rad=0,0.5", "n_objects=40", "bin.inner_m=0.26", "size_m=0.04",
+                               "early_end=false", "stop_ticks=10,30", "object_friction=none"])
+    grasp, scene = apply_settings(GraspConfig(timestep_s=0.004), SceneConfig("cuboid", "large"), settings)
+    assert grasp == dataclasses.replace(GraspConfig(timestep_s=0.004), spread_range_rad=(0.0, 0.5), early_end=False,
+                                        stop_ticks=(10, 30))
+    assert scene == SceneConfig("cuboid", "large", n_objects=40, bin=BinConfig(inner_m=0.26), size_m=0.04,
+                                timestep_s=0.004)  # the grasp's timestep sets the scene's
+    assert isinstance(settings["stop_ticks"][0], int) and isinstance(settings["n_objects"], int)
+
+
+def test_settings_read_back_from_json_give_the_same_configs():
+    settings = parse_settings(["x_range_m=-0.01,0.01", "bin.slope_deg=10", "hand_friction=1.2"])
+    again = json.loads(json.dumps(settings))  # as run.json holds them: intervals become lists
+    assert apply_settings(GraspConfig(), SceneConfig(), again) == apply_settings(GraspConfig(), SceneConfig(), settings)
+
+
+@pytest.mark.parametrize("text, named", [
+    ("spread=0.5", "unknown setting 'spread'"),
+    ("kind=cone", "unknown setting 'kind'"),  # a stream's kind is not a setting
+    ("n_objects=many", "n_objects='many': expected an integer"),
+    ("spread_range_rad=0.5", "expected 2 comma-separated numbers"),
+    ("early_end=yes", "expected true or false"),
+    ("n_objects", "must be NAME=VALUE"),
+])
+def test_a_bad_setting_names_itself_and_the_valid_choices(text, named):
+    with pytest.raises(ValueError, match=named) as error:
+        parse_settings([text])
+    if "unknown" in named or "NAME=VALUE" in named:
+        assert all(name in str(error.value) for name in ("spread_range_rad", "n_objects", "bin.inner_m"))
+
+
+def test_an_out_of_range_value_is_refused_by_its_config():
+    with pytest.raises(ValueError, match="n_objects must be an integer in"):
+        apply_settings(GraspConfig(), SceneConfig(), parse_settings(["n_objects=500"]))
+    with pytest.raises(ValueError, match="size_m applies to the basic shapes only"):
+        apply_settings(GraspConfig(), SceneConfig("coin", "real"), parse_settings(["size_m=0.03"]))
+
+
+def test_every_name_is_a_valid_setting():
+    defaults = {**dataclasses.asdict(GraspConfig()), **dataclasses.asdict(SceneConfig())}
+    for name in setting_names():
+        field = name.removeprefix("bin.")
+        value = defaults["bin"][field] if name.startswith("bin.") else defaults[name]
+        text = "none" if value is None else ",".join(map(str, value)) if isinstance(value, tuple) else str(value)
+        assert apply_settings(GraspConfig(), SceneConfig(), parse_settings([f"{name}={text}"])) == \
+            apply_settings(GraspConfig(), SceneConfig(), {})
+
+
+# --- the approach levers -----------------------------------------------------------------------
+def _wrist_targets(config: GraspConfig, n_ticks: int = 80):
+    """The wrist targets of grasp 3 tick by tick (a pile top at 0.12 m), and its schedule."""
+    key = policy.grasp_keys(0, [3])[0]
+    plan = policy.sample_plan(config, key)
+    schedule = policy.make_schedule(config, plan, jp.asarray(0.12), 0.18, 0.09)
+    wrist, target = [], jp.full(3, config.preshape_rad)
+    for tick in range(n_ticks):
+        w, _, target = policy.tick_controls(config, key, plan, schedule, tick, target)
+        wrist.append(np.asarray(w))
+    return np.array(wrist), schedule
+
+
+def test_close_lead_starts_the_walk_earlier_and_leaves_the_descent_alone():
+    base, lead = GraspConfig(), GraspConfig(close_lead_ticks=10)
+    wrist_base, sched_base = _wrist_targets(base)
+    wrist_lead, sched_lead = _wrist_targets(lead)
+    assert int(sched_base.t_descend) - int(sched_lead.t_descend) == 10
+    assert int(sched_base.t_close_end) - int(sched_lead.t_close_end) == 10  # the same number of closing ticks
+    end = int(sched_lead.t_close_end)  # up to the earlier lift the wrist targets are the same descent
+    np.testing.assert_array_equal(wrist_base[:end], wrist_lead[:end])
+    with pytest.raises(ValueError, match="close_lead_ticks"):
+        GraspConfig(close_lead_ticks=25)  # the closing would end before the descent
+
+
+def test_wiggle_circles_the_wrist_target_without_a_jump():
+    config = GraspConfig(wiggle_m=0.01, wiggle_period_s=0.4)
+    offsets = np.array(jax.vmap(lambda t: jp.stack(policy.wiggle_offset(config, t)))(jp.arange(60)))
+    radius = np.hypot(offsets[:, 0], offsets[:, 1])
+    assert radius[0] < 0.002 and radius.max() <= 0.01 + 1e-7  # grows from the aim, never past wiggle_m
+    np.testing.assert_allclose(radius[10:], 0.01, atol=1e-6)  # a full circle once the first turn is done
+    assert np.abs(np.diff(offsets, axis=0)).max() < 2 * np.pi * 0.01 * config.control_tick_s / 0.4 + 1e-6
+    wrist, schedule = _wrist_targets(config)
+    plain, _ = _wrist_targets(GraspConfig())
+    lifting = slice(int(schedule.t_close_end), None)
+    np.testing.assert_array_equal(wrist[lifting], plain[lifting])  # the lift goes straight up
+    assert np.abs(wrist[: int(schedule.t_close_end), :2] - plain[: int(schedule.t_close_end), :2]).max() > 0.009
