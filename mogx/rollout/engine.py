@@ -18,7 +18,6 @@ import jax.numpy as jp
 import mujoco
 import numpy as np
 
-from mogx.models.objects import object_model
 from mogx.models.scene import SceneConfig, compile_scene, settled_piles
 from mogx.rollout import policy, record
 from mogx.rollout.config import GraspConfig
@@ -57,7 +56,7 @@ class GraspEngine:
         self.model = compile_scene(self.scene)
         self.layout = SceneLayout.of(self.model, self.scene, config.preshape_rad)
         self.piles = settled_piles(self.model, self.scene, pile_seeds(self.seed, config.n_piles))
-        self.pile_top = pile_top_z(self.layout, self.piles, object_model(scene.kind, scene.size).radius_m)
+        self.pile_top = pile_top_z(self.layout, self.piles, scene.object().radius_m)
         # (n_piles, n): objects a pile starts with outside the bin, which no grasp threw out
         self.pile_outside = outside_bin(self.layout, object_positions(self.layout, self.piles))
         self._plan_fn = jax.jit(jax.vmap(self._plan_one, in_axes=(0, None)))
