@@ -141,9 +141,9 @@ def _add_finger(spec, palm, k: int) -> None:
     clutch.solimp_friction = [0.99, 0.999, 0.001, 0.5, 2.0]
 
 
-def add_barrett_hand(spec: mujoco.MjSpec, friction: float = 1.0) -> None:
+def add_barrett_hand(spec: mujoco.MjSpec, friction: float = 1.0, push_limit_n: float = bh.WRIST_PUSH_LIMIT_N) -> None:
     """Adds the wrist carriage and the hand, palm facing down, to `spec`; `friction`: its links' sliding
-    friction (1.0, MuJoCo's default)."""
+    friction (1.0, MuJoCo's default); `push_limit_n`: the most the arm pushes down, beyond the hand's weight."""
     wrist = spec.worldbody.add_body(name="bh_wrist", pos=[0, 0, 0], gravcomp=1.0)
     _add_inertia_only(wrist, mass_kg=1.0, radius_m=0.05)  # the arm's last link, as the servos feel it
     for name, axis in zip(bh.WRIST_JOINTS[:3], np.eye(3)):
@@ -153,7 +153,7 @@ def add_barrett_hand(spec: mujoco.MjSpec, friction: float = 1.0) -> None:
     # pushing down into a pile the arm gives way early (a UR5e's force stop); lifting it may pull harder
     xy = (-bh.WRIST_FORCE_LIMIT_N, bh.WRIST_FORCE_LIMIT_N)
     yaw = (-bh.WRIST_YAW_TORQUE_LIMIT_NM, bh.WRIST_YAW_TORQUE_LIMIT_NM)
-    force_ranges = (xy, xy, (-bh.WRIST_PUSH_LIMIT_N, bh.WRIST_FORCE_LIMIT_N), yaw)
+    force_ranges = (xy, xy, (-push_limit_n, bh.WRIST_FORCE_LIMIT_N), yaw)
     for name, kp, kv, force_range in zip(bh.WRIST_JOINTS, (bh.WRIST_KP_N_PER_M,) * 3 + (bh.WRIST_YAW_KP,),
                                          (bh.WRIST_KV_N_S_PER_M,) * 3 + (bh.WRIST_YAW_KV,), force_ranges):
         act = spec.add_actuator(name=name, target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT)

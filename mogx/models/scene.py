@@ -69,6 +69,7 @@ class SceneConfig:
     object_friction: float | None = None  # sliding friction of the objects (MuJoCo takes the larger of a pair's)
     object_solref_s: float | None = None  # contact time constant of the objects (s): larger is softer
     hand_friction: float = 1.0  # sliding friction of the hand's links (MuJoCo's default)
+    wrist_push_n: float = bh.WRIST_PUSH_LIMIT_N  # the most the arm pushes down into a pile, beyond the hand's weight
 
     def __post_init__(self):
         check_size(self.kind, self.size)
@@ -79,6 +80,9 @@ class SceneConfig:
                 raise ValueError(f"SceneConfig.{name} must be None or in [{lo}, {hi}], got {value!r}")
         if not (isinstance(self.hand_friction, (int, float)) and 0.0 <= self.hand_friction <= 3.0):
             raise ValueError(f"SceneConfig.hand_friction must be in [0, 3], got {self.hand_friction!r}")
+        if not (isinstance(self.wrist_push_n, (int, float)) and 0.5 <= self.wrist_push_n <= 150.0):
+            # 150 N: a UR5e's default protective stop force
+            raise ValueError(f"SceneConfig.wrist_push_n must be in [0.5, 150] N, got {self.wrist_push_n!r}")
         lo, hi = N_OBJECTS_RANGE
         if not (isinstance(self.n_objects, (int, np.integer)) and lo <= self.n_objects <= hi):
             raise ValueError(f"n_objects must be an integer in [{lo}, {hi}], got {self.n_objects!r}")
@@ -142,7 +146,7 @@ def build_spec(config: SceneConfig) -> mujoco.MjSpec:
     spec.worldbody.add_light(pos=[0, -0.3, 1.2], dir=[0, 0.25, -1], diffuse=[0.8, 0.8, 0.8])
     spec.worldbody.add_camera(name="side", pos=[0.45, -0.5, 0.5], xyaxes=[0.743, 0.669, 0, -0.329, 0.366, 0.871])
     _add_bin(spec, config.bin)
-    add_barrett_hand(spec, friction=config.hand_friction)
+    add_barrett_hand(spec, friction=config.hand_friction, push_limit_n=config.wrist_push_n)
     model = config.object()
     for i in range(config.n_objects):
         add_object(spec, model, i, pos=[0, 0, 1 + i], quat=[1, 0, 0, 0], collision=OBJECT_COLLISION)
