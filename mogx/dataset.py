@@ -17,7 +17,6 @@ import h5py
 import numpy as np
 
 from mogx.rollout import record
-from mogx.rollout.record import SCHEMA_VERSION
 
 FILE_NAME = "grasps.h5"
 
@@ -37,17 +36,19 @@ class Dataset:
         if version is None:
             self._file.close()
             raise ValueError(f"{path} is not a mogx data set (no schema_version attribute)")
-        if int(version) != SCHEMA_VERSION:
+        if int(version) not in record.READABLE_VERSIONS:
             self._file.close()
-            raise ValueError(f"{path} has schema version {int(version)}; this mogx reads version {SCHEMA_VERSION}")
+            raise ValueError(f"{path} has schema version {int(version)}; this mogx reads versions "
+                             f"{', '.join(map(str, record.READABLE_VERSIONS))}")
+        self.version = int(version)  # an older version lacks the newer fields (record.Field.since)
         self.path = path
         self.attrs = dict(self._file.attrs)
         self.config = json.loads(self.attrs["config"])
         problems = record.check_file({k: v for k, v in self._file.items() if isinstance(v, h5py.Dataset)},
-                                     int(self.config["n_objects"]))
+                                     int(self.config["n_objects"]), self.version)
         if problems:
             self._file.close()
-            raise ValueError(f"{path} does not hold the fields of schema version {SCHEMA_VERSION}: {problems}")
+            raise ValueError(f"{path} does not hold the fields of schema version {self.version}: {problems}")
 
     @property
     def fields(self) -> list[str]:

@@ -50,7 +50,7 @@ def test_end_to_end_data_set_is_consistent(reference):
         assert set(ds["object"]) == {"sphere"} and set(ds["size"]) == {"large"}
         assert len(ds.select(object="sphere", size="large")) == 12 and len(ds.select(object="cone")) == 0
         assert ds.row(0)["object"] == "sphere"
-        assert ds.attrs["schema_version"] == 1 and ds.config["n_objects"] == 10
+        assert ds.attrs["schema_version"] == record.SCHEMA_VERSION and ds.config["n_objects"] == 10
         assert "<mujoco" in ds.model_xml("sphere", "large")
         for name in ("mujoco_version", "jax_version", "mogx_version", "backend", "device", "created"):
             assert name in ds.attrs

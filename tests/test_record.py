@@ -54,3 +54,21 @@ def test_layouts_name_the_joints_and_a_diverged_grasp_is_blank():
     blank = record.blank_outcome(5)
     assert set(blank) == set(record.OUTCOME_FIELDS)
     assert np.isnan(blank["tactile"]).all() and blank["held_mask"].shape == (5,) and not blank["success"]
+
+
+def test_a_version_1_data_set_opens_without_the_forces(tmp_path):
+    import json
+
+    import h5py
+
+    import mogx.dataset
+
+    names = record.names_of_version(1)
+    assert "hand_force_n" in record.NAMES and "hand_force_n" not in names and record.SCHEMA_VERSION == 2
+    with h5py.File(tmp_path / "grasps.h5", "w") as f:
+        for name, column in record.blank_columns(3, 4, [n for n in names if n in record.ENGINE_FIELDS]).items():
+            f[name] = column
+        f["object"], f["size"] = np.array([b"sphere"] * 3, "S24"), np.array([b"large"] * 3, "S8")
+        f.attrs.update(schema_version=1, config=json.dumps({"n_objects": 4}))
+    ds = mogx.dataset.open(tmp_path)
+    assert ds.version == 1 and "hand_force_n" not in ds.fields and len(ds) == 3

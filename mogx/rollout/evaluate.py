@@ -18,6 +18,12 @@ Contact parts are bits of `contact_parts` (one uint16 per object):
   bit 3 + 4(k-1)   finger k, fingertip (last TIP_LENGTH_M of the distal link)
   bit 4 + 4(k-1)   finger k, side of a link (the scissors surface)
   bit 13           any other hand surface (knuckles, backs of the links)
+
+Forces (`mj_contactForce`, the normal component, N), read at the same moment as
+the contacts and `joint_angles_lifted` (after the hold: the grasp as lifted,
+which is what the paper's authors looked at): `hand_force_n[i, p]` sums the
+normal force of held object i's contacts on hand part p (PART_NAMES order, the
+bits above), `object_force_n[i, j]` that between held objects i and j.
 """
 
 import mujoco
@@ -92,15 +98,26 @@ def evaluate(model: mujoco.MjModel, data: mujoco.MjData, layout: SceneLayout, co
     hand_parts = hand_geom_parts(model)
     contact_parts = np.zeros(n, np.uint16)
     touching = np.zeros((n, n), bool)
-    for c in data.contact[: data.ncon]:
+    hand_force = np.zeros((n, len(PART_NAMES)))
+    object_force = np.zeros((n, n))
+    wrench = np.zeros(6)
+    for ci, c in enumerate(data.contact[: data.ncon]):
         o1, o2 = (body_to_obj.get(int(model.geom_bodyid[g])) for g in (c.geom1, c.geom2))
+        if o1 is None and o2 is None:
+            continue
+        mujoco.mj_contactForce(model, data, ci, wrench)
+        normal_n = max(float(wrench[0]), 0.0)  # the contact frame's first axis is the normal
         if o1 is not None and o2 is not None:
             touching[o1, o2] = touching[o2, o1] = True
+            object_force[o1, o2] += normal_n
+            object_force[o2, o1] += normal_n
             continue
         for obj, geom in ((o1, c.geom2), (o2, c.geom1)):
             if obj is not None and int(geom) in hand_parts:
                 kind, k = hand_parts[int(geom)]
-                contact_parts[obj] |= np.uint16(1 << _contact_bit(model, data, c, int(geom), kind, k))
+                bit = _contact_bit(model, data, c, int(geom), kind, k)
+                contact_parts[obj] |= np.uint16(1 << bit)
+                hand_force[obj, bit] += normal_n
     held = carried_by_hand(in_air, contact_parts != 0, touching)
     thrown_out = ~held & outside_bin(layout, pos)
     if outside_at_start is not None:
@@ -124,5 +141,7 @@ def evaluate(model: mujoco.MjModel, data: mujoco.MjData, layout: SceneLayout, co
         strain_gauge=strain.copy(), tactile=data.sensordata[layout.tactile_adr].copy(),
         contact_parts=np.where(held, contact_parts, 0).astype(np.uint16),
         held_contacts=held_touching,
+        hand_force_n=np.where(held[:, None], hand_force, 0.0).astype(np.float32),
+        object_force_n=np.where(held_touching, object_force, 0.0).astype(np.float32),
         held_pose_palm=poses,
     )

@@ -15,8 +15,10 @@ import dataclasses
 import numpy as np
 
 from mogx.models import barrett_constants as bh
+from mogx.rollout.evaluate import PART_NAMES
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
+READABLE_VERSIONS = (1, 2)  # version 1 lacks the fields with since=2 (the contact forces)
 ORIGINS = ("id", "stream", "plan", "schedule", "outcome")
 TACTILE_PADS = ("palm", "f1_tip", "f2_tip", "f3_tip")  # the order of the tactile cells
 TACTILE_CELLS = bh.TACTILE_GRID[0] * bh.TACTILE_GRID[1]  # a 4 x 6 grid a pad
@@ -31,6 +33,7 @@ class Field:
     meaning: str
     labels: tuple = ()  # names of the last axis' entries, where they have names
     origin: str = ""  # who fills it: one of ORIGINS
+    since: int = 1  # the first schema version with this field
 
     def shape_for(self, n_objects: int) -> tuple:
         return tuple(n_objects if d == "n" else d for d in self.shape)
@@ -41,8 +44,8 @@ class Field:
         return np.full(self.shape_for(n_objects), fill, self.dtype)
 
 
-def _fields(origin: str, *rows) -> list[Field]:
-    return [Field(*row, origin=origin) for row in rows]
+def _fields(origin: str, *rows, since: int = 1) -> list[Field]:
+    return [Field(*row, origin=origin, since=since) for row in rows]
 
 
 FIELDS = (
@@ -94,6 +97,13 @@ FIELDS = (
               ("held_contacts", ("n", "n"), "bool", "", "which held objects touch each other"),
               ("held_pose_palm", ("n", 7), "float64", "m, quat", "held objects' position and orientation in the "
                                                                  "`bh_palm` frame (NaN if not held)"))
+    + _fields("outcome",
+              ("hand_force_n", ("n", len(PART_NAMES)), "float32", "N",
+               "per held object, the summed normal contact force (`mj_contactForce`) on each hand part, after "
+               "the hold, with contact_parts and joint_angles_lifted", PART_NAMES),
+              ("object_force_n", ("n", "n"), "float32", "N", "normal contact force between two held objects, "
+                                                              "after the hold"),
+              since=2)
 )
 BY_NAME = {f.name: f for f in FIELDS}
 NAMES = tuple(BY_NAME)
@@ -145,10 +155,17 @@ def check_names(names, values) -> str:
                                                                                  ("extra", extra)) if fields)
 
 
-def check_file(datasets, n_objects: int) -> str:
-    """'' when the h5py datasets of a data set match the schema (names, per-grasp shapes, dtypes), else why not."""
-    problems = [check_names(NAMES, datasets)] if check_names(NAMES, datasets) else []
-    for name in set(NAMES) & set(datasets):
+def names_of_version(version: int) -> tuple:
+    """The fields a data set of that schema version holds."""
+    return tuple(f.name for f in FIELDS if f.since <= version)
+
+
+def check_file(datasets, n_objects: int, version: int = SCHEMA_VERSION) -> str:
+    """'' when the h5py datasets of a data set match the schema of `version` (names, per-grasp shapes,
+    dtypes), else why not."""
+    names = names_of_version(version)
+    problems = [check_names(names, datasets)] if check_names(names, datasets) else []
+    for name in set(names) & set(datasets):
         spec, data = BY_NAME[name], datasets[name]
         if data.shape[1:] != spec.shape_for(n_objects) or data.dtype != np.dtype(spec.dtype):
             problems.append(f"{name} is {data.dtype} {data.shape[1:]}, the schema says {spec.dtype} "
