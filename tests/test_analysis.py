@@ -17,8 +17,7 @@ from sklearn.metrics import adjusted_rand_score
 import mogx.dataset
 from mogx.analysis import cluster as clustering
 from mogx.analysis.features import feature_matrix, feature_names, grasp_records, part_touch
-from mogx.analysis.types import (PAPER_BARRETT_TYPES, TYPES, Thresholds, finger_angle_rad, label_grasp,
-                                 label_name)
+from mogx.analysis.types import Thresholds, finger_angle_rad, label_name
 from mogx.models import barrett_constants as bh
 from mogx.models.scene import SceneConfig, compile_scene
 from mogx.rollout.config import GraspConfig
@@ -71,17 +70,14 @@ def _palmar_start(hand, data, geom_name):
     return data.geom_xpos[g] + data.geom_xmat[g].reshape(3, 3)[:, 1] * (bh.PROXIMAL_HALF_THICK_M + RADIUS_M)
 
 
-def _evaluate(hand, data, motor_ahead_rad=0.0):
-    """(evaluation, hand parts each object touches, label); motor_ahead_rad: how far each finger's
-    motor target runs ahead of its link, as when an object stops the finger."""
+def _evaluate(hand, data):
+    """(evaluation, hand parts each object touches, but 'other')."""
     model, layout, _ = hand
     mujoco.mj_forward(model, data)
     result = evaluate(model, data, layout, GraspConfig())
     touch = part_touch(result["contact_parts"])
     parts = [sorted(PART_NAMES[j] for j in np.flatnonzero(t) if PART_NAMES[j] != "other") for t in touch]
-    counts = label_grasp(result["held_mask"], result["held_contacts"], result["contact_parts"],
-                         data.qpos[layout.hand_qpos], data.qpos[layout.motor_qpos] + motor_ahead_rad)
-    return result, parts, label_name(counts)
+    return result, parts
 
 
 def _geom(hand, name):
@@ -92,97 +88,83 @@ def _site(hand, data, name):
     return data.site_xpos[hand[0].site(name).id].copy()
 
 
-def test_two_spheres_between_the_sides_of_f1_and_f2_are_multiple_scissors(hand):
+# These placements overlap each sphere 1 mm into its links, statically: they check which parts evaluate
+# reads and that its forces lie on exactly those parts; the labels from the paper's words are in test_types.py.
+def _forces_on_touched_parts(result):
+    touched = part_touch(result["contact_parts"])
+    force = result["hand_force_n"]
+    assert (force[~touched] == 0).all()  # a touch may carry no force; a force needs a touch
+    assert ((result["object_force_n"] > 0) <= result["held_contacts"]).all()
+
+
+def test_two_spheres_between_the_sides_of_f1_and_f2_touch_the_sides(hand):
     data = _posed(hand, 0.0, [0.6, 0.6, 0.0])
     for i, link in enumerate(("proximal", "distal")):
         a, b = _geom(hand, f"bh_f1_{link}_geom"), _geom(hand, f"bh_f2_{link}_geom")
         _place(hand, data, i, [a, b], (data.geom_xpos[a] + data.geom_xpos[b]) / 2)
-    result, parts, label = _evaluate(hand, data)
+    result, parts = _evaluate(hand, data)
     assert result["held_count"] == 2 and parts[:2] == [["f1_side", "f2_side"]] * 2
-    assert label == "multiple abduction_clip"
+    _forces_on_touched_parts(result)
 
 
-def test_a_sphere_pressed_on_the_palm_by_f3_is_a_finger_palm_clip(hand):
+def test_a_sphere_on_the_palm_and_f3_touches_both(hand):
     data = _posed(hand, 0.0, [0.0, 0.0, 1.6])
     palm, f3 = _geom(hand, "bh_palm_geom"), _geom(hand, "bh_f3_proximal_geom")
     _place(hand, data, 0, [palm, f3], (data.geom_xpos[f3] + data.xpos[hand[0].body(bh.PALM_BODY).id]) / 2)
-    result, parts, label = _evaluate(hand, data)
-    assert parts[0] == ["f3_proximal", "palm"] and label == "finger_palm_clip"
+    result, parts = _evaluate(hand, data)
+    assert parts[0] == ["f3_proximal", "palm"]
+    _forces_on_touched_parts(result)
 
 
-def test_scissors_and_a_finger_palm_clip_in_one_grasp_are_a_combination(hand):
-    data = _posed(hand, 0.0, [0.6, 0.6, 1.6])
-    a, b = _geom(hand, "bh_f1_proximal_geom"), _geom(hand, "bh_f2_proximal_geom")
-    _place(hand, data, 0, [a, b], (data.geom_xpos[a] + data.geom_xpos[b]) / 2)
-    palm, f3 = _geom(hand, "bh_palm_geom"), _geom(hand, "bh_f3_proximal_geom")
-    _place(hand, data, 1, [palm, f3], (data.geom_xpos[f3] + data.xpos[hand[0].body(bh.PALM_BODY).id]) / 2)
-    result, parts, label = _evaluate(hand, data)
-    assert result["success"] and parts[:2] == [["f1_side", "f2_side"], ["f3_proximal", "palm"]]
-    assert label == "abduction_clip & finger_palm_clip"
-
-
-def test_a_chain_of_two_spheres_between_the_tips_of_f1_and_f3_is_a_fingertip_pinch(hand):
+def test_a_chain_of_two_spheres_between_the_tips_of_f1_and_f3_touches_the_tips_and_each_other(hand):
     data = _posed(hand, 0.0, [1.25, 0.0, 1.25])
     tip1, tip3 = _site(hand, data, "bh_f1_tip"), _site(hand, data, "bh_f3_tip")
     _place(hand, data, 0, [_geom(hand, "bh_f1_distal_geom")], tip1 + 0.3 * (tip3 - tip1))
     _place(hand, data, 1, [_geom(hand, "bh_f3_distal_geom"), hand[2][0]], tip1 + 0.7 * (tip3 - tip1))
-    result, parts, label = _evaluate(hand, data)
+    result, parts = _evaluate(hand, data)
     assert parts[:2] == [["f1_tip"], ["f3_tip"]] and result["held_contacts"][0, 1]
-    assert label == "fingertip_fingertip_pinch"
+    assert result["object_force_n"][0, 1] > 0
+    _forces_on_touched_parts(result)
 
 
-@pytest.mark.parametrize("flex_rad, expected", [(2.0, "cup"), (1.2, "tracks")])
-def test_spheres_resting_on_two_fingers_on_one_side_are_a_cup_or_tracks(hand, flex_rad, expected):
-    # spread 2.4 rad: F1 and F3 close the same way (no opposable thumb); curled far, a cup; a little, tracks
-    data = _posed(hand, 2.4, [flex_rad] * 3)
+@pytest.mark.parametrize("spread_rad", [2.4, 0.0])
+def test_spheres_in_the_curls_of_two_fingers_touch_one_finger_each(hand, spread_rad):
+    data = _posed(hand, spread_rad, [2.0] * 3)
     for i, k in ((0, 1), (1, 3)):
         name = f"bh_f{k}_proximal_geom"
         _place(hand, data, i, [_geom(hand, name)], _palmar_start(hand, data, name))
-    result, parts, label = _evaluate(hand, data)
+    result, parts = _evaluate(hand, data)
     assert result["held_count"] == 2 and parts[0][0].startswith("f1_") and parts[1][0].startswith("f3_")
-    assert label == expected
+    _forces_on_touched_parts(result)
 
 
-def test_spheres_each_on_one_opposed_finger_fit_no_rule(hand):
-    # the commonest simulated success: each object in the curl of one finger; the paper names no such type
-    data = _posed(hand, 0.0, [1.2, 0.0, 1.2])
-    for i, k in ((0, 1), (1, 3)):
-        name = f"bh_f{k}_proximal_geom"
-        _place(hand, data, i, [_geom(hand, name)], _palmar_start(hand, data, name))
-    result, parts, label = _evaluate(hand, data)
-    assert result["success"] and parts[:2] == [["f1_proximal"], ["f3_proximal"]]
-    assert label == "unlabelled"
+def test_a_sphere_resting_in_a_curled_finger_carries_its_weight_below_a_press(hand):
+    """After the hand has held still for a second, the normal forces on a sphere lying in F3's curl add up to
+    about its weight (more than one weight: two faces at an angle), well below a press."""
+    model, layout, _ = hand
+    data = _posed(hand, 0.0, [2.0] * 3)
+    name = "bh_f3_proximal_geom"
+    _place(hand, data, 1, [_geom(hand, name)], _palmar_start(hand, data, name), depth_m=0.0)
+    data.ctrl[layout.wrist_ctrl] = data.qpos[layout.wrist_qpos]
+    data.ctrl[layout.finger_ctrl] = data.qpos[layout.motor_qpos]
+    data.ctrl[layout.spread_ctrl] = data.qpos[layout.spread_qpos][0]
+    mujoco.mj_step(model, data, 500)
+    mujoco.mj_forward(model, data)
+    result = evaluate(model, data, layout, GraspConfig())
+    weight_n = model.body_mass[layout.object_bodies[1]] * 9.81
+    assert result["held_mask"][1]
+    assert weight_n <= result["hand_force_n"][1].sum() <= 2 * weight_n < Thresholds().press_n
 
 
-def test_spheres_on_three_fingertips_of_a_partly_spread_claw_are_a_funnel(hand):
-    data = _posed(hand, 1.0, [1.1] * 3)  # spread 57 deg, flexion 63 deg: small
+def test_spheres_on_three_fingertips_of_a_partly_spread_claw_touch_the_tips(hand):
+    data = _posed(hand, 1.0, [1.3] * 3)  # spread 57 deg, flexion 74 deg: a little past the preshape
     for i, k in enumerate(bh.FINGERS):
         g = _geom(hand, f"bh_f{k}_distal_geom")
         rot = data.geom_xmat[g].reshape(3, 3)  # start on the palmar side, just short of the tip
         _place(hand, data, i, [g], _site(hand, data, f"bh_f{k}_tip") + rot[:, 1] * RADIUS_M - rot[:, 0] * 0.008)
-    result, parts, label = _evaluate(hand, data)
-    assert parts == [["f1_tip"], ["f2_tip"], ["f3_tip"]] and label == "funnel"
-
-
-@pytest.mark.parametrize("motor_ahead_rad, expected", [(0.3, "cylindrical & finger_palm_clip"),
-                                                       (0.0, "finger_palm_clip")])
-def test_an_adducted_wrap_is_cylindrical_only_when_the_fingers_met_resistance(hand, motor_ahead_rad, expected):
-    data = _posed(hand, 0.0, [1.6] * 3)
-    palm, f3 = _geom(hand, "bh_palm_geom"), _geom(hand, "bh_f3_proximal_geom")
-    _place(hand, data, 0, [palm, f3], (data.geom_xpos[f3] + data.xpos[hand[0].body(bh.PALM_BODY).id]) / 2)
-    for i, k in ((1, 1), (2, 2)):
-        name = f"bh_f{k}_proximal_geom"
-        _place(hand, data, i, [_geom(hand, name)], _palmar_start(hand, data, name))
-    result, parts, label = _evaluate(hand, data, motor_ahead_rad)
-    assert parts == [["f3_proximal", "palm"], ["f1_proximal"], ["f2_proximal"]] and label == expected
-
-
-def test_a_tip_pressing_on_another_finger_is_a_fingertip_finger_pinch():
-    # a contact record, not a placed grasp: F3's tip and F1's distal face on one object, F1 and F3 opposed
-    bits = (1 << finger_bit(3, "tip")) | (1 << finger_bit(1, "distal"))
-    counts = label_grasp([True, True], np.array([[False, True], [True, False]]), np.array([bits, 0], np.uint16),
-                         np.zeros(8), np.zeros(3))
-    assert label_name(counts) == "fingertip_finger_pinch"
+    result, parts = _evaluate(hand, data)
+    assert parts == [["f1_tip"], ["f2_tip"], ["f3_tip"]]
+    _forces_on_touched_parts(result)
 
 
 def test_closing_directions_match_the_hand_model(hand):
@@ -199,13 +181,6 @@ def test_closing_directions_match_the_hand_model(hand):
             measured = np.arccos(np.clip(direction[a - 1] @ direction[b - 1], -1, 1))
             assert finger_angle_rad(spread, a, b) == pytest.approx(measured, abs=1e-6)
 
-
-def test_max_needs_opposition_at_full_spread_which_the_barrett_cannot_give():
-    t = Thresholds()
-    for spread in np.linspace(*bh.SPREAD_RANGE_RAD, 721):
-        opposed = any(finger_angle_rad(spread, a, b) >= t.opposed_from_rad for a, b in ((1, 2), (1, 3), (2, 3)))
-        assert not (opposed and spread >= t.fully_abducted_from_rad)
-    assert "max" not in PAPER_BARRETT_TYPES and len(PAPER_BARRETT_TYPES) == 8
 
 
 # --- clustering ---------------------------------------------------------------------------------

@@ -12,8 +12,9 @@ from mogx.models import barrett_constants as bh
 from mogx.rollout import record
 from mogx.rollout.evaluate import PART_NAMES
 
-RECORD_FIELDS = ("grasp_id", "object", "size", "held_count", "held_mask", "joint_angles", "finger_target_final",
-                 "contact_parts", "held_contacts", "held_pose_palm", "tactile")
+RECORD_FIELDS = ("grasp_id", "object", "size", "held_count", "held_mask", "joint_angles", "joint_angles_lifted",
+                 "finger_target_final", "contact_parts", "held_contacts", "held_pose_palm", "tactile")
+FORCE_FIELDS = ("hand_force_n", "object_force_n")  # schema 2 on; absent from older data sets
 # positions in joint_angles: the spread (both spread joints move together: the first), proximal, distal
 SPREAD = record.index("joint_angles", bh.SPREAD_JOINTS[0])
 PROXIMAL = record.index("joint_angles", *bh.PROXIMAL_JOINTS)
@@ -23,7 +24,8 @@ DISTAL = record.index("joint_angles", *bh.DISTAL_JOINTS)
 def grasp_records(ds, rows: np.ndarray) -> dict:
     """The analysed columns of the given rows (indices into the data set)."""
     rows = np.asarray(rows, dtype=np.int64)
-    return {f: ds[f][rows] for f in RECORD_FIELDS}
+    fields = RECORD_FIELDS + tuple(f for f in FORCE_FIELDS if f in ds.fields)
+    return {f: ds.read(f, rows) for f in fields}
 
 
 def part_touch(contact_parts: np.ndarray) -> np.ndarray:
@@ -43,7 +45,7 @@ def feature_names() -> list[str]:
 
 def feature_matrix(records: dict) -> np.ndarray:
     """(N, len(feature_names())) float64: joints, contacts, tactile, count and layout in the palm frame."""
-    joints = records["joint_angles"]
+    joints = records["joint_angles_lifted"]  # read with the contacts, after the hold
     held = records["held_mask"]
     held_count = held.sum(1)
     # how far each finger's motor ran ahead of its proximal link: the grip met resistance

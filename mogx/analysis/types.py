@@ -1,12 +1,16 @@
 """The paper's 12 multi-object grasp types, labelled by rule (docs/types.md quotes each rule's source).
 
-A grasp is read at two levels, as the paper does ("per object or group of objects"):
+A grasp is read at one moment, after the hold (the grasp as lifted, what the paper's
+authors looked at): `joint_angles_lifted`, `contact_parts` and the contact forces
+`hand_force_n`, `object_force_n` (schema 2). It is read at two levels, as the paper does:
   - the whole hand for the shape-based types (their shapes "usually involve all fingers"),
   - each group of held objects (held objects joined by object-object contacts) for
     the function-based types, which "usually involve a subset of fingers".
-So a grasp's labels are a multiset: `type_counts[t]` groups (or the hand) show type t.
-Two groups of one type make "multiple <type>"; several types make a combination.
-Grasps no rule fits are "unlabelled".
+Each type is a list of named conditions (`Condition`), so `explain` can print which
+held and which failed. A grasp's labels are a multiset: two groups of one type make
+"multiple <type>", several types a combination (the paper's "Combination of types").
+A grasp no type fits is "unlabelled"; `closest` names the type with the fewest failed
+conditions and what failed.
 """
 
 import dataclasses
@@ -26,21 +30,48 @@ PAPER_NAMES = {"cylindrical": "Cylindrical", "funnel": "Funnel", "cup": "Cup", "
                "finger_palm_clip": "Finger-palm clip", "finger_finger_clip": "Finger-finger clip",
                "fingertip_fingertip_pinch": "Fingertip-fingertip pinch",
                "fingertip_finger_pinch": "Fingertip-finger pinch", "multi_finger_pinch": "Multi-finger pinch (tripod)"}
-# The paper's Table of types: the Barrett hand showed 8 of the 12 (N/A for the other four)
-PAPER_BARRETT_TYPES = frozenset(TYPES) - {"inverse_basket", "max", "finger_finger_clip", "multi_finger_pinch"}
+# The paper's Table "Grasp types" (label table-types), row "Barrett hand examples": N/A under Inverse
+# basket and Max (shape row) and under Finger-finger clip and Multi-finger pinch (function row)
+PAPER_BARRETT_NA = frozenset({"inverse_basket", "max", "finger_finger_clip", "multi_finger_pinch"})
+PAPER_BARRETT_TYPES = frozenset(TYPES) - PAPER_BARRETT_NA
 UNLABELLED = "unlabelled"
+LIFTED_JOINTS = "joint_angles_lifted"  # the joints read with the contacts and forces (after the hold)
 
 
 @dataclasses.dataclass(frozen=True)
 class Thresholds:
-    """The numbers behind the paper's words (docs/types.md says why each)."""
-    adducted_below_rad: float = np.deg2rad(30.0)  # "loosely adducted": F1 and F2 nearly side by side
-    fully_abducted_from_rad: float = np.deg2rad(150.0)  # "fully abducted": spread near its 180 deg stop
-    opposed_from_rad: float = np.deg2rad(120.0)  # two fingers close towards each other
-    parallel_below_rad: float = np.deg2rad(90.0)  # two fingers close the same way: tracks
-    large_flexion_from_rad: float = np.deg2rad(75.0)  # mean proximal flexion, "small" below, "large" above
-    resistance_lag_rad: float = np.deg2rad(10.0)  # motor ahead of the link: the finger was stopped
-    basket_min_objects: int = 3  # "a much larger volume" than a funnel
+    """Every number behind the paper's words, with its reason (docs/types.md shows the measured
+    distribution behind each)."""
+    # "press", "clip", "pinch": a part presses an object when the normal force exceeds what resting
+    # contacts carry. A 32 mm sphere weighs 0.10 N; resting contacts on one part measure below ~0.3 N,
+    # a finger driven against an object by its motor gives 1-30 N (docs/types.md, histogram)
+    press_n: float = 0.5
+    # two fingers close towards each other (an opposable thumb): closing directions at least 120 deg
+    # apart, the angle of the Barrett's symmetric three-finger "Y" (spread 60 deg), where every pair opposes
+    opposed_from_rad: float = np.deg2rad(120.0)
+    # two fingers close the same way (the rails of tracks): closing directions within 60 deg,
+    # the complement of "opposed" with a 60 deg band between for neither
+    parallel_below_rad: float = np.deg2rad(60.0)
+    # "loosely adducted" (cylindrical): F1 and F2 within 60 deg of each other (spread < 30 deg), so
+    # they wrap the same side of the objects; "fully abducted": the spread within 30 deg of its 180 deg
+    # stop ("spread as wide as possible"). Between: "partially abducted". On the Barrett F1 and F2 stand
+    # 2 AW - 2 half widths = 25 mm apart at spread 0, so a gap between them exists at every spread
+    adducted_below_rad: float = np.deg2rad(30.0)
+    fully_abducted_from_rad: float = np.deg2rad(150.0)
+    # flexion is read as the share of what the finger can still close from the preshape to its 140 deg stop;
+    # "large" (a cup's fingers "bending upward") from the share at which the proximal link passes parallel
+    # to the palm and turns upward: 90 deg, (90 - 69) / (140 - 69) = 0.30 of the reach from the default
+    # preshape. The tune half's cups by eye start at 0.39 (docs/types.md)
+    upward_from_rad: float = np.deg2rad(90.0)
+
+    def large_flexion_from(self, preshape_rad: float) -> float:
+        """The share of the reach from the preshape at which a finger bends upward."""
+        return float(np.clip((self.upward_from_rad - preshape_rad) / (bh.PROXIMAL_RANGE_RAD[1] - preshape_rad), 0, 1))
+    # a finger "flexed till reaching a certain resistance": its motor target more than 10 deg
+    # (3 closing steps of the paper's 3 deg) ahead of its proximal link
+    resistance_lag_rad: float = np.deg2rad(10.0)
+    # "a much larger volume" than a funnel: at least three objects
+    basket_min_objects: int = 3
 
 
 def closing_directions_rad(spread_rad: float) -> np.ndarray:
@@ -53,6 +84,12 @@ def finger_angle_rad(spread_rad: float, a: int, b: int) -> float:
     d = closing_directions_rad(spread_rad)
     diff = abs(d[a - 1] - d[b - 1]) % (2 * np.pi)
     return float(min(diff, 2 * np.pi - diff))
+
+
+def opposed_pairs(fingers, spread_rad: float, t: "Thresholds") -> list:
+    fingers = sorted(fingers)
+    return [(a, b) for i, a in enumerate(fingers) for b in fingers[i + 1:]
+            if finger_angle_rad(spread_rad, a, b) >= t.opposed_from_rad]
 
 
 def object_groups(held_mask: np.ndarray, held_contacts: np.ndarray) -> list[np.ndarray]:
@@ -72,116 +109,289 @@ def object_groups(held_mask: np.ndarray, held_contacts: np.ndarray) -> list[np.n
 
 
 @dataclasses.dataclass(frozen=True)
-class Touch:
-    """Which hand parts a set of held objects touches."""
+class Parts:
+    """Which hand parts a set of held objects meets (touches, or presses: force above press_n)."""
     palm: bool
-    link: frozenset  # fingers touching with the palmar face of the proximal or distal link (not the tip)
-    tip: frozenset  # fingers touching with the fingertip
-    side: frozenset  # fingers touching with the side of a link
+    link: frozenset  # fingers meeting it with the palmar face of the proximal or distal link (not the tip)
+    tip: frozenset  # fingers meeting it with the fingertip
+    side: frozenset  # fingers meeting it with the side of a link
 
     @property
     def palmar(self) -> frozenset:
         return self.link | self.tip
 
     @property
-    def tip_only(self) -> frozenset:
-        return self.tip - self.link
-
-    @property
-    def any_finger(self) -> frozenset:
+    def fingers(self) -> frozenset:
         return self.palmar | self.side
 
     @staticmethod
-    def of(touch_parts: np.ndarray) -> "Touch":
-        """touch_parts: (objects, parts) bool of the objects in question."""
-        hit = touch_parts.any(0)
+    def of(hit: np.ndarray) -> "Parts":
+        """hit: (parts,) bool in PART_NAMES order."""
         fingers = lambda *parts: frozenset(k for k in bh.FINGERS if any(hit[finger_bit(k, p)] for p in parts))
-        return Touch(palm=bool(hit[PALM]), link=fingers("proximal", "distal"), tip=fingers("tip"),
+        return Parts(palm=bool(hit[PALM]), link=fingers("proximal", "distal"), tip=fingers("tip"),
                      side=fingers("side"))
 
+    @staticmethod
+    def union(parts) -> "Parts":
+        parts = list(parts)
+        join = lambda field: frozenset().union(*(getattr(p, field) for p in parts))
+        return Parts(palm=any(p.palm for p in parts), link=join("link"), tip=join("tip"), side=join("side"))
 
-def _opposed_pair(fingers, spread_rad: float, t: Thresholds) -> bool:
-    fingers = sorted(fingers)
-    return any(finger_angle_rad(spread_rad, a, b) >= t.opposed_from_rad
-               for i, a in enumerate(fingers) for b in fingers[i + 1:])
+    def __str__(self) -> str:
+        names = (["palm"] if self.palm else []) + [f"f{k} {p}" for p, ks in (("link", self.link), ("tip", self.tip),
+                                                                              ("side", self.side)) for k in sorted(ks)]
+        return ", ".join(names) or "nothing"
 
 
-def shape_types(hand: Touch, spread_rad: float, mean_flexion_rad: float, stopped: int, held_count: int,
-                objects_touch: bool, t: Thresholds) -> set:
-    """Whole-hand types from the characteristics table (opposition, abduction, flexion, contacts)."""
-    opposition = _opposed_pair(bh.FINGERS, spread_rad, t)
-    adducted = spread_rad < t.adducted_below_rad
-    fully = spread_rad >= t.fully_abducted_from_rad
-    partial = not adducted and not fully
-    small_flexion = mean_flexion_rad < t.large_flexion_from_rad
-    all_fingers = hand.palmar == frozenset(bh.FINGERS)
-    found = set()
-    if opposition and adducted and hand.palm and all_fingers and stopped >= 2:
-        found.add("cylindrical")
-    if opposition and partial and small_flexion and not hand.palm and all_fingers and len(hand.tip) >= 2:
-        found.add("funnel")
-    if not opposition and not small_flexion and len(hand.palmar) >= 2:
-        found.add("cup")
+@dataclasses.dataclass(frozen=True)
+class Condition:
+    name: str  # the paper's characteristic or words, as a condition
+    held: bool
+    measured: str  # the measured value(s) it was read from
+
+
+@dataclasses.dataclass(frozen=True)
+class Grasp:
+    """One grasp as the rules read it (all at the moment after the hold)."""
+    spread_rad: float
+    flexion: np.ndarray  # (3,) share of the closing left from the preshape to the stop, per finger
+    large_from: float  # the share at which a finger bends upward (Thresholds.large_flexion_from)
+    stopped: frozenset  # fingers whose motor ran ahead of the link by resistance_lag_rad
+    groups: list  # per group: (object indices, touch Parts, press Parts, objects pressed together)
+    forces: bool  # False for schema-1 data: every touch counts as a press
+
+    @property
+    def held_count(self) -> int:
+        return sum(len(group[0]) for group in self.groups)
+
+    def only(self, groups) -> "Grasp":
+        """The same hand holding only these groups (what a shape type is read over)."""
+        return dataclasses.replace(self, groups=list(groups))
+
+    @property
+    def touch(self) -> Parts:  # parts any held object touches
+        return Parts.union(group[1] for group in self.groups)
+
+    @property
+    def press(self) -> Parts:  # parts pressing a held object
+        return Parts.union(group[2] for group in self.groups)
+
+    @property
+    def squeezed(self) -> bool:  # some two held objects press on each other
+        return any(group[3] for group in self.groups)
+
+
+def read_grasp(held_mask, held_contacts, contact_parts, joint_angles, finger_target_final, hand_force_n=None,
+               object_force_n=None, preshape_rad: float = 1.2, t: Thresholds = Thresholds()) -> Grasp:
+    """The rules' view of one grasp from its record fields (joint_angles: those read after the hold)."""
+    held_mask = np.asarray(held_mask, bool)
+    touch = part_touch(np.asarray(contact_parts)) & held_mask[:, None]
+    forces = hand_force_n is not None
+    press = (np.asarray(hand_force_n) > t.press_n) & touch if forces else touch
+    held_contacts = np.asarray(held_contacts, bool)
+    pressed_together = (np.asarray(object_force_n) > t.press_n) & held_contacts if forces else held_contacts
+    joints = np.asarray(joint_angles, float)
+    proximal = joints[PROXIMAL]
+    reach = max(bh.PROXIMAL_RANGE_RAD[1] - preshape_rad, 1e-6)
+    flexion = np.clip((proximal - preshape_rad) / reach, 0.0, 1.0)
+    lag = np.asarray(finger_target_final, float) - proximal
+    groups = [(g, Parts.of(touch[g].any(0)), Parts.of(press[g].any(0)), bool(pressed_together[np.ix_(g, g)].any()))
+              for g in object_groups(held_mask, held_contacts)]
+    return Grasp(spread_rad=float(joints[SPREAD][0]), flexion=flexion, large_from=t.large_flexion_from(preshape_rad),
+                 stopped=frozenset(k for k, l in zip(bh.FINGERS, lag) if l >= t.resistance_lag_rad),
+                 groups=groups, forces=forces)
+
+
+def _deg(rad: float) -> str:
+    return f"{np.rad2deg(rad):.0f} deg"
+
+
+def _abduction(g: Grasp, t: Thresholds) -> str:
+    return ("adducted" if g.spread_rad < t.adducted_below_rad else "fully abducted"
+            if g.spread_rad >= t.fully_abducted_from_rad else "partially abducted")
+
+
+def _flexion(g: Grasp, fingers) -> float:
+    fingers = sorted(fingers) or list(bh.FINGERS)
+    return float(g.flexion[[k - 1 for k in fingers]].mean())
+
+
+def shape_conditions(g: Grasp, t: Thresholds) -> dict[str, list[Condition]]:
+    """Whole-hand types, each as the paper's words and its characteristics table read them."""
+    spread = f"spread {_deg(g.spread_rad)} ({_abduction(g, t)})"
+    adducted = Condition("loosely adducted", g.spread_rad < t.adducted_below_rad, spread)
+    # a gap between the fingers short of full abduction; on the Barrett F1 and F2 stand 25 mm apart at spread 0
+    partial = Condition("partially abducted (a gap between the fingers)", g.spread_rad < t.fully_abducted_from_rad,
+                        spread)
+    full = Condition("fully abducted (spread as wide as possible)", g.spread_rad >= t.fully_abducted_from_rad, spread)
+    touching = g.touch.fingers
+    # the table's "opposable thumb" read per object group: a group lies between two opposed fingers (it
+    # touches both palmar faces; containment needs no press), which is how a funnel differs from a cup by eye
+    between = sorted({pair for _, touch, _, _ in g.groups for pair in opposed_pairs(touch.palmar, g.spread_rad, t)})
+    thumb = Condition("opposable thumb: an object group lies between two opposed fingers", bool(between),
+                      f"between {between}")
+    no_thumb = Condition("no opposable thumb: no object group lies between two opposed fingers", not between,
+                         f"between {between}")
+    mean_flex = _flexion(g, touching)
+    small = Condition("small flexion", mean_flex < g.large_from,
+                      f"flexion {mean_flex:.2f} of the reach, large from {g.large_from:.2f} (fingers {sorted(touching) or 'none'})")
+    carrying = sorted(g.touch.palmar)
+    carry_flex = _flexion(g, carrying) if carrying else 0.0
+    large = Condition("large flexion: the fingers holding the objects bend upward", carry_flex >= g.large_from,
+                      f"flexion {carry_flex:.2f} of the reach, large from {g.large_from:.2f} (fingers {carrying or 'none'})")
+    palm = Condition("palm contact", g.touch.palm, f"palm touched: {g.touch.palm}")
+    no_palm = Condition("finger contact only (no palm)", not g.touch.palm, f"palm touched: {g.touch.palm}")
+    all_fingers = Condition("all fingers touch the objects with palmar faces", len(g.touch.palmar) == 3,
+                            f"palmar faces of {sorted(g.touch.palmar)}")
+    resistance = Condition("resistance-based flexion: at least two fingers stopped by the objects or pressing them",
+                           len(g.stopped | g.press.palmar) >= 2,
+                           f"stopped {sorted(g.stopped)}, pressing {sorted(g.press.palmar)}")
     rails = [(a, b) for a, b in ((1, 2), (1, 3), (2, 3))
-             if {a, b} <= hand.link and finger_angle_rad(spread_rad, a, b) < t.parallel_below_rad]
-    if partial and small_flexion and not hand.palm and rails:
-        found.add("tracks")
-    if (opposition and partial and small_flexion and hand.palm and all_fingers and objects_touch
-            and held_count >= t.basket_min_objects):
-        found.add("inverse_basket")
-    if opposition and fully and small_flexion and hand.palm and all_fingers:
-        found.add("max")  # needs opposition at full spread: the Barrett's kinematics cannot give it
-    return found
+             if finger_angle_rad(g.spread_rad, a, b) < t.parallel_below_rad
+             and any({a, b} <= touch.palmar for _, touch, _, _ in g.groups)]
+    on_rails = Condition("objects on two tracks: one object group lies on two fingers closing the same way",
+                         bool(rails), f"rails {rails}")
+    off_rails = Condition("not on two tracks (then a third finger only blocks their end: tracks)", not rails,
+                          f"rails {rails}")
+    carried = Condition("fingers carry the objects on their palmar faces", len(g.touch.palmar) >= 1,
+                        f"palmar faces of {sorted(g.touch.palmar)}")
+    squeezed = Condition("the objects are squeezed together", g.squeezed, f"objects pressed together: {g.squeezed}")
+    volume = Condition(f"a large volume: at least {t.basket_min_objects} objects", g.held_count >= t.basket_min_objects,
+                       f"{g.held_count} held")
+    # the table's "small" flexion is not asked of funnels and tracks: on the Barrett every success closes
+    # its fingers past 80 deg, and by eye funnels and tracks span the cups' flexions (docs/types.md)
+    return {
+        "cylindrical": [adducted, resistance, palm, all_fingers],
+        "funnel": [thumb, partial, no_palm, off_rails],
+        "cup": [no_thumb, partial, large, no_palm, carried],
+        "tracks": [partial, no_palm, on_rails],
+        "inverse_basket": [thumb, partial, small, palm, all_fingers, squeezed, volume],
+        "max": [thumb, full, small, palm, all_fingers],
+    }
 
 
-def function_type(group: Touch, spread_rad: float, t: Thresholds) -> str | None:
-    """The function-based type of one group of held objects, or None."""
-    if len(group.side) >= 2 and not group.palm:
-        return "abduction_clip"
-    if group.palm and len(group.palmar) == 1:
-        return "finger_palm_clip"
-    if group.palm:
-        return None
-    tip_only, link = group.tip_only, group.link
-    if len(tip_only) >= 3 and not link:
-        return "multi_finger_pinch"
-    if len(tip_only) == 2 and not link and _opposed_pair(tip_only, spread_rad, t):
-        return "fingertip_fingertip_pinch"
-    if len(tip_only) == 1 and len(link) == 1 and _opposed_pair(tip_only | link, spread_rad, t):
-        return "fingertip_finger_pinch"
-    if len(link) == 2 and not tip_only and _opposed_pair(link, spread_rad, t):
-        return "finger_finger_clip"
+def function_conditions(g: Grasp, group: tuple, t: Thresholds) -> dict[str, list[Condition]]:
+    """One object group's function types: what presses it, read from the forces."""
+    _, touch, press, _ = group
+    p = f"pressed by {press}" + ("" if g.forces else " (no forces in this data set: touches)")
+    no_palm = Condition("the palm does not press it", not press.palm, p)
+    tips_only = press.tip - press.link
+    links = press.link - press.tip
+    tip_pairs = opposed_pairs(tips_only, g.spread_rad, t)
+    link_pairs = opposed_pairs(links, g.spread_rad, t)
+    tip_on_finger = [(a, b) for a in press.tip for b in press.link - {a}
+                     if finger_angle_rad(g.spread_rad, a, b) >= t.opposed_from_rad]
+    return {
+        "abduction_clip": [Condition("the sides of two fingers press it", len(press.side) >= 2, p),
+                           Condition("only the sides (no palmar face presses it)", not press.palmar, p), no_palm],
+        "finger_palm_clip": [Condition("the palm presses it", press.palm, p),
+                             Condition("exactly one finger presses it against the palm", len(press.palmar) == 1, p)],
+        "finger_finger_clip": [Condition("the palmar link faces of two opposed fingers press it", bool(link_pairs), p),
+                               Condition("two fingers, a subset of the hand", len(press.fingers) == 2, p),
+                               Condition("no fingertip presses it", not press.tip, p), no_palm],
+        "fingertip_fingertip_pinch": [Condition("the tips of two opposed fingers press it", bool(tip_pairs), p),
+                                      Condition("no link face presses it", not press.link, p),
+                                      Condition("no more than two tips", len(tips_only) == 2, p), no_palm],
+        "fingertip_finger_pinch": [Condition("a tip presses it on an opposed finger's link face", bool(tip_on_finger), p),
+                                   Condition("two fingers, a subset of the hand", len(press.fingers) == 2, p),
+                                   no_palm],
+        "multi_finger_pinch": [Condition("three fingertips press it (tripod)", len(tips_only) == 3, p),
+                               Condition("opposable thumb: two of the tips close towards each other", bool(tip_pairs), p),
+                               Condition("no link face presses it", not press.link, p), no_palm],
+    }
+
+
+def _fits(conditions) -> bool:
+    return all(c.held for c in conditions)
+
+
+def function_type(g: Grasp, group: tuple, t: Thresholds) -> str | None:
+    """The first function type (in TYPES order) that one object group fits, or None."""
+    for name, conditions in function_conditions(g, group, t).items():
+        if _fits(conditions):
+            return name
     return None
 
 
-def label_grasp(held_mask, held_contacts, contact_parts, joint_angles, finger_target_final,
-                t: Thresholds = Thresholds()) -> np.ndarray:
+def contained(g: Grasp, t: Thresholds) -> Grasp:
+    """The hand holding only the groups no function type holds: what the shape types are read over, so
+    that a cup beside a finger-palm clip is still a cup (the paper's "Cup & Finger-palm clip")."""
+    return g.only(group for group in g.groups if function_type(g, group, t) is None)
+
+
+def grasp_types(g: Grasp, t: Thresholds = Thresholds()) -> np.ndarray:
     """(len(TYPES),) counts: 1 for a whole-hand type, the number of groups for a function type."""
     counts = np.zeros(len(TYPES), np.int64)
-    held_mask = np.asarray(held_mask, bool)
-    if held_mask.sum() < 1:
-        return counts
-    touch = part_touch(np.asarray(contact_parts)) & held_mask[:, None]
-    spread = float(np.asarray(joint_angles)[SPREAD][0])
-    proximal = np.asarray(joint_angles)[PROXIMAL]
-    stopped = int((np.asarray(finger_target_final) - proximal >= t.resistance_lag_rad).sum())
-    groups = object_groups(held_mask, np.asarray(held_contacts))
-    objects_touch = any(len(g) > 1 for g in groups)
-    for name in shape_types(Touch.of(touch), spread, float(proximal.mean()), stopped, int(held_mask.sum()),
-                            objects_touch, t):
-        counts[TYPES.index(name)] = 1
-    for g in groups:
-        name = function_type(Touch.of(touch[g]), spread, t)
+    for group in g.groups:
+        name = function_type(g, group, t)
         if name is not None:
             counts[TYPES.index(name)] += 1
+    rest = contained(g, t)
+    if rest.held_count:
+        for name, conditions in shape_conditions(rest, t).items():
+            counts[TYPES.index(name)] = _fits(conditions)
     return counts
 
 
-def label_all(records: dict, t: Thresholds = Thresholds()) -> np.ndarray:
-    """(N, len(TYPES)) type counts of every grasp in `records` (mogx.analysis.features.grasp_records)."""
-    fields = ("held_mask", "held_contacts", "contact_parts", "joint_angles", "finger_target_final")
-    return np.stack([label_grasp(*(records[f][i] for f in fields), t=t) for i in range(len(records["grasp_id"]))]
-                    ) if len(records["grasp_id"]) else np.zeros((0, len(TYPES)), np.int64)
+def closest(g: Grasp, t: Thresholds = Thresholds()) -> tuple[str, list[Condition]]:
+    """The type with the fewest failed conditions (ties: the larger share held) and those failures."""
+    candidates = list(shape_conditions(g, t).items())
+    for group in g.groups:
+        candidates += list(function_conditions(g, group, t).items())
+    name, conditions = min(candidates, key=lambda nc: (sum(not c.held for c in nc[1]),
+                                                       -sum(c.held for c in nc[1]) / len(nc[1])))
+    return name, [c for c in conditions if not c.held]
+
+
+def explain(g: Grasp, t: Thresholds = Thresholds()) -> str:
+    """Each type's conditions as held or failed, with the measured values."""
+    lines = [f"spread {_deg(g.spread_rad)} ({_abduction(g, t)}); flexion (share of the reach) "
+             + ", ".join(f"f{k} {f:.2f}" for k, f in zip(bh.FINGERS, g.flexion))
+             + f"; stopped by resistance {sorted(g.stopped)}; {g.held_count} held in {len(g.groups)} group(s)"
+             + ("" if g.forces else "; no forces (schema 1): a touch counts as a press"),
+             f"touching: {g.touch}; pressing (> {t.press_n} N): {g.press}", ""]
+
+    def block(title, conditions):
+        lines.append(f"{title}: {'FITS' if _fits(conditions) else 'no'}")
+        lines.extend(f"    [{'x' if c.held else ' '}] {c.name}: {c.measured}" for c in conditions)
+
+    rest = contained(g, t)
+    lines.append(f"shape types, over the {rest.held_count} held object(s) no function type holds:")
+    for name, conditions in shape_conditions(rest, t).items():
+        block(PAPER_NAMES[name], conditions)
+    for i, group in enumerate(g.groups):
+        lines.append(f"\ngroup {i}: objects {group[0].tolist()}, touching {group[1]}")
+        for name, conditions in function_conditions(g, group, t).items():
+            block("  " + PAPER_NAMES[name], conditions)
+    counts = grasp_types(g, t)
+    lines.append(f"\nlabel: {label_name(counts)}")
+    if not counts.any():
+        name, failed = closest(g, t)
+        lines.append(f"closest: {PAPER_NAMES[name]}, failed: " + "; ".join(c.name for c in failed))
+    return "\n".join(lines)
+
+
+def label_grasp(held_mask, held_contacts, contact_parts, joint_angles, finger_target_final, hand_force_n=None,
+                object_force_n=None, preshape_rad: float = 1.2, t: Thresholds = Thresholds()) -> np.ndarray:
+    """Type counts of one grasp from its record fields (see read_grasp)."""
+    return grasp_types(read_grasp(held_mask, held_contacts, contact_parts, joint_angles, finger_target_final,
+                                  hand_force_n, object_force_n, preshape_rad, t), t)
+
+
+def grasp_of(records: dict, i: int, preshape_rad: float, t: Thresholds = Thresholds()) -> Grasp:
+    """Row i of `records` (mogx.analysis.features.grasp_records) as the rules read it."""
+    forces = "hand_force_n" in records
+    return read_grasp(records["held_mask"][i], records["held_contacts"][i], records["contact_parts"][i],
+                      records[LIFTED_JOINTS][i], records["finger_target_final"][i],
+                      records["hand_force_n"][i] if forces else None,
+                      records["object_force_n"][i] if forces else None, preshape_rad, t)
+
+
+def label_all(records: dict, preshape_rad: float = 1.2, t: Thresholds = Thresholds()) -> np.ndarray:
+    """(N, len(TYPES)) type counts of every grasp in `records`."""
+    n = len(records["grasp_id"])
+    return (np.stack([grasp_types(grasp_of(records, i, preshape_rad, t), t) for i in range(n)]) if n
+            else np.zeros((0, len(TYPES)), np.int64))
 
 
 def label_name(counts: np.ndarray) -> str:
@@ -198,4 +408,3 @@ def primary_type(counts: np.ndarray) -> str:
     if shape.any():
         return SHAPE_TYPES[int(np.argmax(shape))]
     return FUNCTION_TYPES[int(np.argmax(counts[len(SHAPE_TYPES):]))]
-

@@ -1,0 +1,108 @@
+"""The measured distributions behind the type rules' thresholds (docs/types.md shows the figure).
+
+    python -m mogx.analysis.distributions runs/demo --out docs/img/type_thresholds.png
+
+Over the successful grasps of a data set, each read after the hold: the normal force on each touched hand
+part of each held object (press_n), the object-object forces, the flexion of the fingers that touch the
+objects as a share of the reach from the preshape (large from upward_from_rad), the spread (adducted_below_rad,
+fully_abducted_from_rad) and how far each motor ran ahead of its link (resistance_lag_rad). Each panel
+marks its threshold. Prints the numbers the docs quote.
+"""
+
+import argparse
+import sys
+
+import numpy as np
+
+from mogx import dataset as mogx_dataset
+from mogx.analysis.features import PROXIMAL, SPREAD, grasp_records, part_touch
+from mogx.analysis.types import LIFTED_JOINTS, Thresholds
+from mogx.models import barrett_constants as bh
+
+
+def measure(records: dict, preshape_rad: float) -> dict:
+    """Flat arrays of the measured values."""
+    held = records["held_mask"]
+    touch = part_touch(records["contact_parts"]) & held[..., None]
+    joints = records[LIFTED_JOINTS]
+    proximal = joints[:, PROXIMAL]
+    flexion = np.clip((proximal - preshape_rad) / (bh.PROXIMAL_RANGE_RAD[1] - preshape_rad), 0, 1)
+    touching_finger = np.stack([touch[..., 1 + 4 * (k - 1): 5 + 4 * (k - 1)].any((1, 2)) for k in bh.FINGERS], 1)
+    out = dict(spread_rad=joints[:, SPREAD[0]], flexion=flexion[touching_finger],
+               lag_rad=(records["finger_target_final"] - proximal).ravel())
+    if "hand_force_n" in records:
+        out["part_force_n"] = records["hand_force_n"][touch]
+        pairs = np.triu(records["held_contacts"], 1)
+        out["object_force_n"] = records["object_force_n"][pairs]
+    return out
+
+
+def plot(values: dict, t: Thresholds, preshape_rad: float, path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 4, figsize=(16, 3.4))
+    ax = axes[0]
+    if "part_force_n" in values:
+        bins = np.logspace(-3, 2, 51)
+        ax.hist(np.maximum(values["part_force_n"], 1e-3), bins, alpha=0.7, label="object on a hand part")
+        ax.hist(np.maximum(values["object_force_n"], 1e-3), bins, alpha=0.7, label="object on object")
+        ax.set_xscale("log")
+        ax.axvline(t.press_n, color="k", ls="--", label=f"press_n {t.press_n} N")
+        ax.legend(fontsize=7)
+    ax.set(xlabel="normal force of a touching contact (N, 0 at 1e-3)", ylabel="contacts")
+    ax = axes[1]
+    ax.hist(values["flexion"], np.linspace(0, 1, 41))
+    ax.axvline(t.large_flexion_from(preshape_rad), color="k", ls="--", label="large from (90 deg proximal)")
+    ax.set(xlabel="flexion of a touching finger (share of the reach from the preshape)", ylabel="fingers")
+    ax.legend(fontsize=7)
+    ax = axes[2]
+    ax.hist(np.rad2deg(values["spread_rad"]), np.linspace(0, 180, 37))
+    for x, name in ((t.adducted_below_rad, "adducted below"), (t.fully_abducted_from_rad, "fully abducted from")):
+        ax.axvline(np.rad2deg(x), color="k", ls="--")
+    ax.set(xlabel="spread after the hold (deg)", ylabel="grasps")
+    ax = axes[3]
+    ax.hist(np.rad2deg(values["lag_rad"]), np.linspace(-10, 60, 36))
+    ax.axvline(np.rad2deg(t.resistance_lag_rad), color="k", ls="--", label="resistance_lag_rad")
+    ax.set(xlabel="motor target minus proximal angle (deg)", ylabel="fingers")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="python -m mogx.analysis.distributions", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("dir", help="a data set directory written by mogx.collect")
+    p.add_argument("--out", required=True, help="the PNG to write")
+    args = p.parse_args(argv)
+    try:
+        ds = mogx_dataset.open(args.dir)
+    except (FileNotFoundError, ValueError) as error:
+        p.error(str(error))
+    rows = np.flatnonzero(ds["success"] & ~ds["diverged"])
+    if not len(rows):
+        p.error(f"{ds.path} holds no successful grasps")
+    preshape = float(ds.config["grasp"]["preshape_rad"])
+    values = measure(grasp_records(ds, rows), preshape)
+    t = Thresholds()
+    plot(values, t, preshape, args.out)
+    print(f"{len(rows)} successes of {len(ds)} attempts")
+    if "part_force_n" in values:
+        f = values["part_force_n"]
+        print(f"part contacts: {len(f)}, quartiles {np.percentile(f, [25, 50, 75]).round(3)} N, "
+              f"above press_n {np.mean(f > t.press_n):.0%}, in [0.2, 1] N {np.mean((f > 0.2) & (f < 1)):.0%}")
+        o = values["object_force_n"]
+        print(f"object pairs: {len(o)}, above press_n {np.mean(o > t.press_n):.0%}")
+    fl = values["flexion"]
+    print(f"touching fingers: {len(fl)}, flexion quartiles {np.percentile(fl, [25, 50, 75]).round(2)}, "
+          f"large {np.mean(fl >= t.large_flexion_from(preshape)):.0%}")
+    print(f"spread quartiles {np.rad2deg(np.percentile(values['spread_rad'], [25, 50, 75])).round(0)} deg")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

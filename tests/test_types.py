@@ -1,0 +1,239 @@
+"""The type rules against the paper's words: hand-built grasp records, one per type and a near miss each,
+the four types the paper marks N/A on the Barrett, and the combinations the paper lists for the Barrett.
+
+A grasp here is written as the paper describes it: the spread, each finger's proximal flexion, and per
+object the hand parts it meets with a force. Forces are either a finger's motor squeezing (PRESS_N, a
+few newtons) or an object resting under its own weight (REST_N, a 32 mm sphere's 0.15 N), far from any
+threshold; flexion is "small" (a few degrees past the 69 deg preshape) or "large" (near the 140 deg stop).
+"""
+
+import numpy as np
+import pytest
+
+from mogx.analysis.features import PROXIMAL, SPREAD
+from mogx.analysis.types import (PAPER_BARRETT_NA, PAPER_BARRETT_TYPES, TYPES, Thresholds, explain,
+                                 finger_angle_rad, label_grasp, label_name, read_grasp)
+from mogx.models import barrett_constants as bh
+from mogx.rollout.evaluate import PART_NAMES
+
+PRESS_N = 4.0  # a finger driven against an object by its motor
+REST_N = 0.15  # an object resting on a part: its weight
+SMALL_DEG, LARGE_DEG = 80.0, 130.0  # proximal flexion: a little past the 69 deg preshape, near the 140 deg stop
+PRESHAPE_RAD = np.deg2rad(69.0)
+
+
+def record(spread_deg, flex_deg, objects, together=(), stopped=()):
+    """Record fields of a grasp: objects are {part: force_n} (parts as in PART_NAMES), together
+    (i, j, force_n) object pairs in contact, stopped the fingers whose motor ran ahead of the link."""
+    n = len(objects)
+    joints = np.zeros(len(bh.HAND_JOINTS))
+    joints[SPREAD] = np.deg2rad(spread_deg)
+    joints[PROXIMAL] = np.deg2rad(np.broadcast_to(flex_deg, 3))
+    target = joints[PROXIMAL] + np.array([0.3 if k in stopped else 0.0 for k in bh.FINGERS])
+    force = np.zeros((n, len(PART_NAMES)), np.float32)
+    bits = np.zeros(n, np.uint16)
+    for i, parts in enumerate(objects):
+        for part, f in parts.items():
+            force[i, PART_NAMES.index(part)] = f
+            bits[i] |= np.uint16(1 << PART_NAMES.index(part))
+    contacts, object_force = np.zeros((n, n), bool), np.zeros((n, n), np.float32)
+    for i, j, f in together:
+        contacts[i, j] = contacts[j, i] = True
+        object_force[i, j] = object_force[j, i] = f
+    return dict(held_mask=np.ones(n, bool), held_contacts=contacts, contact_parts=bits, joint_angles=joints,
+                finger_target_final=target, hand_force_n=force, object_force_n=object_force)
+
+
+def label(r) -> str:
+    return label_name(label_grasp(**r, preshape_rad=PRESHAPE_RAD))
+
+
+def types_of(r) -> set:
+    return {t.removeprefix("multiple ") for t in label(r).split(" & ")}
+
+
+# --- each type from the paper's words, and a near miss that the words make another type -------------------
+GRASPS = {
+    # "The fingers and thumb form a cylindrical shape": adducted, all three wrap with resistance, palm
+    "cylindrical": (record(0, LARGE_DEG, [{"palm": PRESS_N, "f1_proximal": PRESS_N}, {"f2_proximal": PRESS_N, "palm": REST_N},
+                                          {"f3_distal": PRESS_N, "palm": PRESS_N}],
+                           together=[(0, 1, PRESS_N), (1, 2, PRESS_N)], stopped=(1, 2, 3)), "cylindrical"),
+    # "the fingertips form and control the funnel's opening": the Y spread, little flexion, objects on the tips
+    "funnel": (record(60, SMALL_DEG, [{"f1_tip": REST_N}, {"f2_tip": REST_N}, {"f3_tip": REST_N}],
+                      together=[(0, 1, REST_N), (1, 2, REST_N)]), "funnel"),
+    # "All fingers are bending upward to form a space": each object rests in the curl of one finger
+    "cup": (record(0, LARGE_DEG, [{"f1_proximal": REST_N, "f1_distal": REST_N}, {"f3_proximal": REST_N}]), "cup"),
+    # "Two fingers form two tracks so that the objects stay on the tracks": F1, F2 side by side, little flexion
+    "tracks": (record(0, SMALL_DEG, [{"f1_distal": REST_N, "f2_distal": REST_N}]), "tracks"),
+    # "Fingers form a shape like a wire basket ... The objects are squeezed together"
+    "inverse_basket": (record(60, SMALL_DEG, [{"palm": REST_N, "f1_distal": PRESS_N}, {"f2_distal": PRESS_N},
+                                              {"f3_distal": PRESS_N, "palm": REST_N}],
+                              together=[(0, 1, PRESS_N), (1, 2, PRESS_N), (0, 2, PRESS_N)]), "inverse_basket"),
+    # "Objects are grasped in between the sides of two fingers"
+    "abduction_clip": (record(10, SMALL_DEG, [{"f1_side": PRESS_N, "f2_side": PRESS_N}]), "abduction_clip"),
+    # "A finger presses the objects against the palm"
+    "finger_palm_clip": (record(0, [SMALL_DEG, SMALL_DEG, LARGE_DEG], [{"palm": PRESS_N, "f3_proximal": PRESS_N}],
+                                stopped=(3,)), "finger_palm_clip"),
+    # "Two fingers ... press against each other ... the palmar side of the fingers"
+    "finger_finger_clip": (record(0, LARGE_DEG, [{"f1_proximal": PRESS_N, "f3_distal": PRESS_N}]), "finger_finger_clip"),
+    # "Two fingertips use their tips pressing on the objects"
+    "fingertip_fingertip_pinch": (record(0, LARGE_DEG, [{"f1_tip": PRESS_N}, {"f3_tip": PRESS_N}],
+                                         together=[(0, 1, PRESS_N)]), "fingertip_fingertip_pinch"),
+    # "A fingertip uses its tip to press the objects on another finger"
+    "fingertip_finger_pinch": (record(0, LARGE_DEG, [{"f3_tip": PRESS_N, "f1_distal": PRESS_N}]), "fingertip_finger_pinch"),
+    # "Multiple fingertips use their tips pressing on the objects ... tripod support"
+    "multi_finger_pinch": (record(60, LARGE_DEG, [{"f1_tip": PRESS_N, "f2_tip": PRESS_N}, {"f3_tip": PRESS_N}],
+                                  together=[(0, 1, PRESS_N)]), "multi_finger_pinch"),
+}
+
+NEAR_MISSES = {
+    # the wrap spread to a T (not adducted): F3 alone presses an object on the palm, another rests on F1
+    "cylindrical": (record(90, LARGE_DEG, [{"palm": PRESS_N, "f3_proximal": PRESS_N}, {"f1_tip": REST_N}]),
+                    "cup & finger_palm_clip"),
+    # the same objects apart, each in its own bent finger: none lies between opposed fingers, a cup
+    "funnel": (record(60, LARGE_DEG, [{"f1_tip": REST_N}, {"f2_tip": REST_N}, {"f3_tip": REST_N}]), "cup"),
+    # two opposed curled fingers pressing one object between them: a finger-finger clip, not a cup
+    "cup": (record(0, LARGE_DEG, [{"f1_proximal": PRESS_N, "f3_proximal": PRESS_N}]), "finger_finger_clip"),
+    # the object lies on F1 and F3, which close towards each other: not rails but a funnel
+    "tracks": (record(0, SMALL_DEG, [{"f1_distal": REST_N, "f3_distal": REST_N}]), "funnel"),
+    # the basket without the palm and with the objects resting on the tips: a funnel
+    "inverse_basket": (record(60, SMALL_DEG, [{"f1_tip": REST_N}, {"f2_tip": REST_N}, {"f3_tip": REST_N}],
+                              together=[(0, 1, REST_N), (1, 2, REST_N)]), "funnel"),
+    # the sides only graze the object, which lies on the rails F1 and F2
+    "abduction_clip": (record(10, SMALL_DEG, [{"f1_side": REST_N, "f2_side": REST_N, "f1_distal": REST_N,
+                                               "f2_distal": REST_N}]), "tracks"),
+    # no palm: F3's tip presses the object on F1
+    "finger_palm_clip": (record(0, LARGE_DEG, [{"f3_tip": PRESS_N, "f1_proximal": PRESS_N}]), "fingertip_finger_pinch"),
+    # the tips instead of the link faces
+    "finger_finger_clip": (record(0, LARGE_DEG, [{"f1_tip": PRESS_N, "f3_tip": PRESS_N}]), "fingertip_fingertip_pinch"),
+    # a third tip joins: a tripod
+    "fingertip_fingertip_pinch": (record(60, LARGE_DEG, [{"f1_tip": PRESS_N, "f2_tip": PRESS_N}, {"f3_tip": PRESS_N}],
+                                         together=[(0, 1, PRESS_N)]), "multi_finger_pinch"),
+    # F3 presses with its link face, not its tip
+    "fingertip_finger_pinch": (record(0, LARGE_DEG, [{"f3_proximal": PRESS_N, "f1_distal": PRESS_N}]),
+                               "finger_finger_clip"),
+    # two tips only
+    "multi_finger_pinch": (record(0, LARGE_DEG, [{"f1_tip": PRESS_N}, {"f3_tip": PRESS_N}], together=[(0, 1, PRESS_N)]),
+                           "fingertip_fingertip_pinch"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(GRASPS))
+def test_the_papers_words_make_each_type(name):
+    r, expected = GRASPS[name]
+    assert label(r) == expected, explain(read_grasp(**r, preshape_rad=PRESHAPE_RAD))
+
+
+@pytest.mark.parametrize("name", sorted(NEAR_MISSES))
+def test_a_near_miss_is_another_type(name):
+    r, expected = NEAR_MISSES[name]
+    assert name not in types_of(r) and label(r) == expected, explain(read_grasp(**r, preshape_rad=PRESHAPE_RAD))
+
+
+def test_every_type_has_a_grasp_and_a_near_miss():
+    assert set(GRASPS) | {"max"} == set(TYPES) and set(NEAR_MISSES) | {"max"} == set(TYPES)
+
+
+def test_touching_without_force_is_no_clip_or_pinch():
+    """"press", "clip", "pinch": two objects lying in separate fingers and touching each other are no clip."""
+    resting = record(0, LARGE_DEG, [{"f1_proximal": REST_N}, {"f3_proximal": REST_N}], together=[(0, 1, REST_N)])
+    assert label(resting) == "funnel"  # contained between opposed fingers, not clipped
+    pressed = record(0, LARGE_DEG, [{"f1_proximal": PRESS_N}, {"f3_proximal": PRESS_N}], together=[(0, 1, PRESS_N)])
+    assert label(pressed) == "finger_finger_clip"
+
+
+def test_schema_1_records_without_forces_read_touches_as_presses():
+    r = GRASPS["finger_finger_clip"][0]
+    old = {k: v for k, v in r.items() if k not in ("hand_force_n", "object_force_n")}
+    g = read_grasp(**old, preshape_rad=PRESHAPE_RAD)
+    assert not g.forces and label(old) == "finger_finger_clip" and "no forces (schema 1)" in explain(g)
+
+
+def test_explain_names_each_condition_and_the_closest_type_of_an_unlabelled_grasp():
+    # an object resting on F1 and touching the palm, not pressed: no clip (no force), no cup (the palm)
+    r = record(90, LARGE_DEG, [{"palm": REST_N, "f1_proximal": REST_N}])
+    text = explain(read_grasp(**r, preshape_rad=PRESHAPE_RAD))
+    assert label(r) == "unlabelled" and "closest: Cup, failed: finger contact only (no palm)" in text
+    assert "[ ] the palm presses it" in text and "[x] large flexion" in text
+
+
+# --- the four types the paper marks N/A on the Barrett ------------------------------------------------------
+def test_the_papers_barrett_column():
+    """Table "Grasp types", row "Barrett hand examples": N/A under Inverse basket, Max, Finger-finger clip
+    and Multi-finger pinch."""
+    assert PAPER_BARRETT_NA == {"inverse_basket", "max", "finger_finger_clip", "multi_finger_pinch"}
+    assert len(PAPER_BARRETT_TYPES) == 8
+
+
+def test_max_cannot_form_on_the_barrett():
+    """Max needs the thumb opposed ("Yes") with the fingers fully abducted: on the Barrett, spreading F1 and F2
+    towards 180 deg turns them to F3's side, so no two fingers close towards each other."""
+    t = Thresholds()
+    for spread in np.linspace(*bh.SPREAD_RANGE_RAD, 721):
+        opposed = any(finger_angle_rad(spread, a, b) >= t.opposed_from_rad for a, b in ((1, 2), (1, 3), (2, 3)))
+        assert not (opposed and spread >= t.fully_abducted_from_rad)
+    wide = record(170, SMALL_DEG, [{"palm": PRESS_N, "f1_distal": PRESS_N}, {"f2_distal": PRESS_N, "f3_distal": PRESS_N}],
+                  together=[(0, 1, PRESS_N)])
+    assert "max" not in types_of(wide)
+
+
+def test_a_tripod_needs_three_tips_with_an_opposed_pair():
+    """Multi-finger pinch: three tips pressing one group, the thumb opposed ("Yes"). With F1 and F2 spread to
+    F3's side (180 deg) no tip opposes another, so the same three tips are no tripod; and once a link face
+    presses too (the Barrett's coupled links curl in behind the tips), it is no pinch by the tips."""
+    tips = [{"f1_tip": PRESS_N, "f2_tip": PRESS_N}, {"f3_tip": PRESS_N}]
+    assert label(record(60, LARGE_DEG, tips, together=[(0, 1, PRESS_N)])) == "multi_finger_pinch"
+    assert "multi_finger_pinch" not in types_of(record(180, LARGE_DEG, tips, together=[(0, 1, PRESS_N)]))
+    behind = [{"f1_tip": PRESS_N, "f2_tip": PRESS_N, "f2_distal": PRESS_N}, {"f3_tip": PRESS_N}]
+    assert "multi_finger_pinch" not in types_of(record(60, LARGE_DEG, behind, together=[(0, 1, PRESS_N)]))
+
+
+def test_a_finger_finger_clip_needs_two_link_faces_pressing_with_neither_tip():
+    """Finger-finger clip: palmar link faces of two opposed fingers press the objects. The Barrett's coupled
+    distal link curls its tip in ahead of the link face, so a tip meets the object first: a fingertip pinch."""
+    with_tip = record(0, LARGE_DEG, [{"f1_proximal": PRESS_N, "f1_tip": PRESS_N, "f3_distal": PRESS_N}])
+    assert label(with_tip) == "fingertip_finger_pinch"
+
+
+def test_an_inverse_basket_needs_the_palm_reached_with_little_flexion():
+    """Inverse basket: small flexion, palm contact, objects squeezed together. With the fingers only a little
+    past the preshape the objects must reach up to the palm between barely closed fingers; once the fingers
+    close enough to squeeze them, the flexion is large and it is a cylindrical wrap."""
+    squeezed = [{"palm": REST_N, "f1_distal": PRESS_N}, {"f2_distal": PRESS_N}, {"f3_distal": PRESS_N, "palm": REST_N}]
+    pairs = [(0, 1, PRESS_N), (1, 2, PRESS_N), (0, 2, PRESS_N)]
+    assert "inverse_basket" in types_of(record(60, SMALL_DEG, squeezed, pairs))
+    assert "inverse_basket" not in types_of(record(60, LARGE_DEG, squeezed, pairs))
+
+
+# --- the combinations the paper lists with a Barrett example (Table "Multiple and hybrid types") ------------
+SCISSORS = {"f1_side": PRESS_N, "f2_side": PRESS_N}
+COMBINATIONS = {
+    "multiple abduction_clip": record(0, SMALL_DEG, [SCISSORS, dict(SCISSORS)]),
+    "multiple finger_palm_clip": record(90, LARGE_DEG, [{"palm": PRESS_N, "f1_proximal": PRESS_N},
+                                                        {"palm": PRESS_N, "f2_proximal": PRESS_N}]),
+    "multiple fingertip_fingertip_pinch": record(90, LARGE_DEG, [{"f1_tip": PRESS_N, "f2_tip": PRESS_N},
+                                                                 {"f1_tip": PRESS_N, "f2_tip": PRESS_N}]),
+    "multiple fingertip_finger_pinch": record(0, LARGE_DEG, [{"f3_tip": PRESS_N, "f1_distal": PRESS_N},
+                                                             {"f1_tip": PRESS_N, "f3_distal": PRESS_N}]),
+    "cylindrical & fingertip_fingertip_pinch": record(
+        0, LARGE_DEG, [{"palm": PRESS_N, "f1_proximal": PRESS_N}, {"f2_proximal": PRESS_N, "f3_proximal": PRESS_N},
+                       {"f1_tip": PRESS_N, "f3_tip": PRESS_N}], together=[(0, 1, PRESS_N)], stopped=(1, 2, 3)),
+    "cylindrical & abduction_clip": record(
+        0, LARGE_DEG, [{"palm": PRESS_N, "f1_proximal": PRESS_N}, {"f2_proximal": PRESS_N, "f3_proximal": PRESS_N},
+                       SCISSORS], together=[(0, 1, PRESS_N)], stopped=(1, 2, 3)),
+    "funnel & abduction_clip": record(50, SMALL_DEG, [{"f1_tip": REST_N}, {"f2_tip": REST_N}, {"f3_tip": REST_N},
+                                                      SCISSORS], together=[(0, 1, REST_N), (1, 2, REST_N)]),
+    "funnel & fingertip_fingertip_pinch": record(
+        60, SMALL_DEG, [{"f1_tip": REST_N}, {"f2_tip": REST_N, "f3_distal": REST_N}, {"f1_tip": PRESS_N, "f3_tip": PRESS_N}],
+        together=[(0, 1, REST_N)]),
+    "cup & finger_palm_clip": record(0, LARGE_DEG, [{"f1_proximal": REST_N}, {"f2_distal": REST_N},
+                                                    {"palm": PRESS_N, "f3_proximal": PRESS_N}]),
+    "tracks & finger_palm_clip": record(0, [SMALL_DEG, SMALL_DEG, LARGE_DEG],
+                                        [{"f1_distal": REST_N, "f2_distal": REST_N}, {"palm": PRESS_N, "f3_proximal": PRESS_N}]),
+}
+
+
+@pytest.mark.parametrize("expected", sorted(COMBINATIONS))
+def test_the_papers_barrett_combinations(expected):
+    r = COMBINATIONS[expected]
+    assert label(r) == expected, explain(read_grasp(**r, preshape_rad=PRESHAPE_RAD))
