@@ -2,6 +2,7 @@
 
     python -m mogx.analyze runs/demo                    # writes runs/demo/report/index.html
     python -m mogx.analyze runs/paper --method hdbscan --render 4 --out report_paper
+    python -m mogx.analyze runs/demo --explain 10000003    # one grasp: each type's conditions, held or failed
 
 Writes to REPORT_DIR: labels.h5 (per successful grasp: cluster id, type counts,
 label; join it with `mogx.dataset.open(DIR).join(REPORT_DIR / "labels.h5")`),
@@ -24,8 +25,8 @@ from mogx import dataset as mogx_dataset
 from mogx.analysis import cluster as clustering
 from mogx.analysis import plots
 from mogx.analysis.features import feature_matrix, feature_names, grasp_records
-from mogx.analysis.types import (PAPER_BARRETT_TYPES, PAPER_NAMES, SHAPE_TYPES, TYPES, UNLABELLED, label_all,
-                                 label_name, primary_type)
+from mogx.analysis.types import (PAPER_BARRETT_TYPES, PAPER_NAMES, TYPES, UNLABELLED, closest, explain,
+                                 grasp_of, label_all, label_name, primary_type)
 
 LABELS_FILE = "labels.h5"
 LABELS_SCHEMA = "mogx-labels/1"
@@ -45,7 +46,29 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--k", type=int, help="clusters for kmeans/agglomerative (default: best silhouette in 2-12)")
     p.add_argument("--render", type=int, default=3, help="rendered examples per type and per cluster (0: none)")
     p.add_argument("--seed", type=int, default=0, help="clustering seed")
+    p.add_argument("--explain", type=int, metavar="GRASP_ID",
+                   help="print each type's conditions for one grasp, held or failed, with the measured values")
     return p
+
+
+def preshape_of(ds) -> float:
+    """The finger flexion of the approach (the rules measure flexion from it)."""
+    return float(ds.config["grasp"]["preshape_rad"])
+
+
+def explain_grasp(data_dir, grasp_id: int) -> str:
+    ds = open_dataset(data_dir)
+    where = np.flatnonzero(ds["grasp_id"] == grasp_id)
+    if not len(where):
+        ids = ds["grasp_id"][ds["success"]]
+        raise UsageError(f"no grasp {grasp_id} in {ds.path}; its successful grasp ids include "
+                         f"{', '.join(map(str, ids[:10]))}")
+    records = grasp_records(ds, where)
+    head = (f"grasp {grasp_id}: {records['object'][0]} {records['size'][0]}, {records['held_count'][0]} held "
+            f"(schema {ds.version}, joints, contacts and forces read after the hold)")
+    text = explain(grasp_of(records, 0, preshape_of(ds)))
+    ds.close()
+    return head + "\n" + text
 
 
 def open_dataset(path) -> mogx_dataset.Dataset:
@@ -138,6 +161,13 @@ def analyze(data_dir, out: Path | None = None, method: str = "kmeans", k: int | 
         raise UsageError("--k applies to kmeans and agglomerative; hdbscan finds its own number of clusters")
     if len(ds) == 0:
         raise UsageError(f"{ds.path} holds no grasps yet")
+    render_missing = ""
+    if render:  # before any work: a missing OpenGL would otherwise crash after it
+        from mogx.analysis.render import rendering_problem
+
+        render_missing = rendering_problem()
+        if render_missing:
+            raise UsageError(render_missing)
     rows = np.flatnonzero(ds["success"] & ~ds["diverged"])
     if len(rows) < clustering.MIN_GRASPS:
         raise UsageError(f"{ds.path} holds {len(rows)} successful grasps; clustering needs at least "
@@ -149,7 +179,14 @@ def analyze(data_dir, out: Path | None = None, method: str = "kmeans", k: int | 
     log(f"{len(rows)} successful grasps of {len(ds)} attempts")
     records = grasp_records(ds, rows)
     features = feature_matrix(records)
-    counts = label_all(records)
+    counts = label_all(records, preshape_of(ds))
+    forces = "hand_force_n" in records
+    if not forces:
+        log(f"schema {ds.version}: no contact forces; every touch counts as a press (re-collect for schema 2)")
+    closest_types = {}
+    for i in np.flatnonzero(~counts.any(1)):
+        name, failed = closest(grasp_of(records, i, preshape_of(ds)))
+        closest_types[int(records["grasp_id"][i])] = dict(closest=name, failed=[c.name for c in failed])
     try:
         result = clustering.cluster(features, method, k, seed)
     except ValueError as error:
@@ -180,16 +217,25 @@ def analyze(data_dir, out: Path | None = None, method: str = "kmeans", k: int | 
         "Clusters against types": plots.contingency(table, cluster_ids, present, out / "contingency.png"),
         "Taxonomy": plots.taxonomy_tree(type_grasps, mean_held, out / "taxonomy.png"),
     }
-    mismatches = 0
+    mismatches, examples = 0, {}
     if render:
         log(f"rendering up to {render} grasps per type and per cluster (replayed on native)")
         by_type = {PAPER_NAMES[t]: np.flatnonzero(has[:, j]) for j, t in enumerate(TYPES)}
         by_type["unlabelled"] = np.flatnonzero(~has.any(1))
         by_cluster = {(f"cluster {c}" if c >= 0 else "noise"): np.flatnonzero(result.labels == c) for c in cluster_ids}
         from mogx.analysis.render import Replayer
+        from mogx.models.render import save_png
 
         replayer = Replayer(ds.config)  # shared: a grasp typical of a type and of a cluster is replayed once
         mismatches += render_examples(replayer, records, x, by_type, render, out / "grid_types.png")
+        for j, t in enumerate(TYPES):  # one typical example per type for the table against the paper
+            members = np.flatnonzero(has[:, j])
+            if len(members):
+                i = clustering.typical(x, members, 1)[0]
+                image, _ = replayer.render(records["object"][i], records["size"][i], records["grasp_id"][i],
+                                           records["held_mask"][i])
+                save_png(image, out / f"example_{t}.png")
+                examples[t] = dict(file=f"example_{t}.png", grasp_id=int(records["grasp_id"][i]))
         mismatches += render_examples(replayer, records, x, by_cluster, render, out / "grid_clusters.png")
         figures["Typical grasps per type"] = out / "grid_types.png"
         figures["Typical grasps per cluster"] = out / "grid_clusters.png"
@@ -201,6 +247,9 @@ def analyze(data_dir, out: Path | None = None, method: str = "kmeans", k: int | 
                                    stability_ari=result.stability_ari, seed=seed),
                    types=type_grasps, combinations=dict(combos), unlabelled=int((~has.any(1)).sum()),
                    paper=paper_comparison(type_grasps, len(rows)), replay_mismatches=mismatches,
+                   examples=examples, forces=forces, schema_version=ds.version,
+                   unlabelled_closest=closest_types,
+                   closest_counts=dict(Counter(c["closest"] for c in closest_types.values()).most_common()),
                    features=feature_names())
     (out / "summary.json").write_text(json.dumps(summary, indent=1))
     (out / "index.html").write_text(_html(summary, figures, out))
@@ -214,9 +263,16 @@ def _html(summary: dict, figures: dict, out: Path) -> str:
     rows = "".join(f"<tr><td>{e(s['stream'])}</td><td>{s['attempts']}</td><td>{s['successes']}</td>"
                    f"<td>{s['successes'] / max(s['attempts'], 1):.1%}</td><td>{e(str(s['held_hist']))}</td></tr>"
                    for s in summary["streams"])
-    paper = "".join(f"<tr><td>{e(p['name'])}</td><td>{'yes' if p['paper_barrett'] else 'N/A'}</td>"
-                    f"<td>{p['grasps']}</td><td>{p['share']:.1%}</td><td>{e(p['verdict'])}</td></tr>"
-                    for p in summary["paper"])
+    def example(t):
+        x = summary["examples"].get(t)
+        return f"<img src='{e(x['file'])}' width='360'><br>#{x['grasp_id']}" if x else "(none)"
+
+    paper = "".join(f"<tr><td>{e(p['name'])}</td><td>{'example' if p['paper_barrett'] else 'N/A'}</td>"
+                    f"<td>{p['grasps']}</td><td>{p['share']:.1%}</td><td>{example(p['type'])}</td>"
+                    f"<td>{e(p['verdict'])}</td></tr>" for p in summary["paper"])
+    near = ", ".join(f"{e(k)} {n}" for k, n in summary["closest_counts"].items()) or "none"
+    forces = ("" if summary["forces"] else f" This data set (schema {summary['schema_version']}) has no contact "
+              "forces: every touch counted as a press, so the function types are read from touches only.")
     combos = "".join(f"<tr><td>{e(c)}</td><td>{n}</td></tr>" for c, n in summary["combinations"].items())
     c = summary["clustering"]
     found = sum(1 for p in summary["paper"] if p["grasps"])
@@ -227,14 +283,17 @@ def _html(summary: dict, figures: dict, out: Path) -> str:
 </head><body><h1>mogx report</h1>
 <p>Data set <code>{e(summary['dataset'])}</code>: {summary['attempts']} attempts, {summary['successes']} successes
 (two or more objects held). Types by the rules of docs/types.md; {summary['unlabelled']} successes fit no rule
-(unlabelled). Clustering: {e(c['method'])}, {c['k']} clusters, stability {c['stability_ari']:.2f}
+(unlabelled; the closest type of each: {near}).{forces} Clustering: {e(c['method'])}, {c['k']} clusters, stability {c['stability_ari']:.2f}
 (mean adjusted Rand index over refits on 90 % subsamples). Replays that did not reproduce the held set:
 {summary['replay_mismatches']}.</p>
 <h2>Per kind and size</h2><table><tr><th>object</th><th>attempts</th><th>successes</th><th>rate</th>
 <th>held 0, 1, ... 6+</th></tr>{rows}</table>
-<h2>Against the paper</h2><p>The paper's simulated and real Barrett hand showed 8 of the 12 types (no inverse basket,
-max, finger-finger clip or multi-finger pinch). Here {found} of the 12 appear.</p>
-<table><tr><th>type</th><th>paper, Barrett</th><th>grasps</th><th>share of successes</th><th></th></tr>{paper}</table>
+<h2>Against the paper</h2><p>The paper's Table "Grasp types", row "Barrett hand examples": an example of 8 of
+the 12 types, N/A for inverse basket, max, finger-finger clip and multi-finger pinch. Here {found} of the 12 appear.
+Examples: the grasp of each type nearest its mean in the standardised features, from below, the side and the front
+(held objects red, the hand translucent).</p>
+<table><tr><th>type</th><th>paper, Barrett</th><th>grasps</th><th>share of successes</th><th>typical example</th>
+<th></th></tr>{paper}</table>
 <h2>Labels and combinations</h2><table><tr><th>label</th><th>grasps</th></tr>{combos}</table>
 <h2>Figures</h2>{pictures}</body></html>"""
 
@@ -243,7 +302,10 @@ def main(argv=None) -> int:
     parser = _parser()
     args = parser.parse_args(argv)
     try:
-        analyze(args.dir, args.out and Path(args.out), args.method, args.k, args.render, args.seed)
+        if args.explain is not None:
+            print(explain_grasp(args.dir, args.explain))
+        else:
+            analyze(args.dir, args.out and Path(args.out), args.method, args.k, args.render, args.seed)
     except UsageError as error:
         parser.error(str(error))
     return 0

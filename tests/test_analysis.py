@@ -1,6 +1,7 @@
 """Analysis: the type labeller on hand-built grasps, clustering, the report and the notebooks."""
 
 import json
+import os
 import re
 import subprocess
 import sys
@@ -17,7 +18,7 @@ from sklearn.metrics import adjusted_rand_score
 import mogx.dataset
 from mogx.analysis import cluster as clustering
 from mogx.analysis.features import feature_matrix, feature_names, grasp_records, part_touch
-from mogx.analysis.types import Thresholds, finger_angle_rad, label_name
+from mogx.analysis.types import PAPER_NAMES, Thresholds, finger_angle_rad, label_name
 from mogx.models import barrett_constants as bh
 from mogx.models.scene import SceneConfig, compile_scene
 from mogx.rollout.config import GraspConfig
@@ -286,3 +287,30 @@ def test_notebooks_run_top_to_bottom(tiny, notebook, monkeypatch):
     nb = nbformat.read(ROOT / "experiments" / notebook, as_version=4)
     nbclient.NotebookClient(nb, timeout=600, kernel_name="python3",
                             resources={"metadata": {"path": str(ROOT / "experiments")}}).execute()
+
+
+def test_analyze_checks_rendering_before_any_work(tiny, tmp_path):
+    """Without a working OpenGL (here: GLX on a machine without a display) it exits 2 naming the package
+    and the flag that skips renders, before writing anything; with --render 0 it writes the report."""
+    env = {k: v for k, v in os.environ.items() if k != "DISPLAY"} | {"MUJOCO_GL": "glx"}
+    report = tmp_path / "report"
+    result = subprocess.run([sys.executable, "-m", "mogx.analyze", str(tiny), "--out", str(report)],
+                            capture_output=True, text=True, env=env)
+    assert result.returncode == 2 and "libosmesa6" in result.stderr and "--render 0" in result.stderr
+    assert not report.exists()
+    subprocess.run([sys.executable, "-m", "mogx.analyze", str(tiny), "--out", str(report), "--render", "0"],
+                   check=True, capture_output=True, env=env)
+    assert (report / "index.html").exists()
+
+
+def test_explain_prints_each_types_conditions_for_one_grasp(tiny):
+    ds = mogx.dataset.open(tiny)
+    grasp_id = int(ds["grasp_id"][ds["success"]][0])
+    result = subprocess.run([sys.executable, "-m", "mogx.analyze", str(tiny), "--explain", str(grasp_id)],
+                            capture_output=True, text=True, check=True)
+    for name in PAPER_NAMES.values():
+        assert f"{name}: " in result.stdout
+    assert "label: " in result.stdout and ("[x]" in result.stdout and "[ ]" in result.stdout)
+    bad = subprocess.run([sys.executable, "-m", "mogx.analyze", str(tiny), "--explain", "7"],
+                         capture_output=True, text=True)
+    assert bad.returncode == 2 and "no grasp 7" in bad.stderr

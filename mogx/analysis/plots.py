@@ -132,7 +132,9 @@ def taxonomy_tree(type_counts: dict, mean_held: dict, path: Path) -> Path:
 def image_grid(images: list[list[np.ndarray]], row_titles: list[str], path: Path, captions=None) -> Path:
     """Rows of rendered grasps (empty rows say so)."""
     cols = max(1, max(len(r) for r in images))
-    fig, axes = plt.subplots(len(images), cols, figsize=(3 * cols + 1, 2.6 * len(images)), squeeze=False)
+    shapes = [im.shape for r in images for im in r]
+    aspect = max((w / h for h, w, _ in shapes), default=4 / 3)  # three views side by side: about 3.4
+    fig, axes = plt.subplots(len(images), cols, figsize=(2.6 * aspect * cols + 1, 2.8 * len(images)), squeeze=False)
     for i, row in enumerate(images):
         for j in range(cols):
             ax = axes[i, j]

@@ -1,13 +1,89 @@
-"""Rendered examples: grasps of a data set replayed on native and drawn offscreen (OSMesa without a GPU)."""
+"""Rendered examples: grasps of a data set replayed on native and drawn offscreen (OSMesa without a GPU).
+
+A grasp is drawn so that a reader can label it by eye: three views close to the hand
+(from below the fingers, from the side, from the front, all in the palm's frame, so
+every grasp is seen the same way whatever its yaw), a light background, a brighter
+headlight, the hand translucent and light, the held objects in a strong colour and the
+bin and the objects left in it hidden (they are below the lifted hand and only hide it).
+"""
 
 import dataclasses
+import os
 
+import mujoco
 import numpy as np
 
-from mogx.models import barrett_constants as bh
-from mogx.models.render import look_at, render_rgb
 from mogx.collect.run import stream_configs
+from mogx.models import barrett_constants as bh
 from mogx.rollout.engine import GraspEngine
+
+HAND_RGBA = (0.85, 0.85, 0.9, 0.3)
+HELD_RGBA = (0.9, 0.15, 0.05, 1.0)
+BACKGROUND_RGB = (235, 238, 242)
+# (name, azimuth and elevation relative to the palm frame, distance): elevation +85 looks up at the
+# palmar side from below, closer, since the lifted palm stands only ~0.25 m above the floor
+VIEWS = (("below", 0.0, 85.0, 0.22), ("side", 0.0, 5.0, 0.30), ("front", 90.0, 5.0, 0.30))
+
+
+def rendering_problem() -> str:
+    """'' when offscreen rendering works here, else why not and what to do (checked before any work)."""
+    try:
+        model = mujoco.MjModel.from_xml_string("<mujoco><worldbody><geom size='.1'/></worldbody></mujoco>")
+        with mujoco.Renderer(model, 16, 16) as renderer:
+            renderer.update_scene(mujoco.MjData(model))
+            renderer.render()
+    except Exception as error:  # OSMesa or EGL missing: an AttributeError, ImportError or mujoco.FatalError
+        gl = os.environ.get("MUJOCO_GL", "(unset)")
+        return (f"offscreen rendering fails (MUJOCO_GL={gl}): {type(error).__name__}: {error}. Install "
+                f"libosmesa6 (sudo apt-get install -y libosmesa6) and set MUJOCO_GL=osmesa, or skip the "
+                f"pictures with --render 0")
+    return ""
+
+
+def _palm_camera(data, palm_body: int, azimuth_deg: float, elevation_deg: float, distance_m: float
+                 ) -> mujoco.MjvCamera:
+    """A free camera at the given angles in the palm frame, aimed between the palm and the fingertips."""
+    rot = data.xmat[palm_body].reshape(3, 3)
+    target = data.xpos[palm_body] + rot[:, 2] * 0.10  # the palm's z points to the fingers
+    x = rot[:, 0]
+    camera = mujoco.MjvCamera()
+    camera.type = mujoco.mjtCamera.mjCAMERA_FREE
+    camera.lookat[:] = target
+    camera.distance = distance_m
+    camera.azimuth = float(np.rad2deg(np.arctan2(x[1], x[0]))) + azimuth_deg
+    camera.elevation = elevation_deg
+    return camera
+
+
+def draw_views(model: mujoco.MjModel, data: mujoco.MjData, held_geoms, hand_geoms, hidden_geoms, floor_geom: int,
+               width: int = 320, height: int = 280) -> np.ndarray:
+    """The VIEWS side by side, (height, width * len(VIEWS), 3) uint8; the model's colours are restored after.
+    The view from below hides the floor (the camera is under it)."""
+    rgba, headlight = model.geom_rgba.copy(), (model.vis.headlight.ambient.copy(), model.vis.headlight.diffuse.copy())
+    try:
+        model.geom_rgba[hand_geoms] = HAND_RGBA
+        model.geom_rgba[held_geoms] = HELD_RGBA
+        model.geom_rgba[hidden_geoms, 3] = 0.0
+        model.vis.headlight.ambient[:] = 0.45
+        model.vis.headlight.diffuse[:] = 0.6
+        palm = model.body(bh.PALM_BODY).id
+        images = []
+        with mujoco.Renderer(model, height=height, width=width) as renderer:
+            for name, azimuth, elevation, distance in VIEWS:
+                model.geom_rgba[floor_geom, 3] = 0.0 if name == "below" else rgba[floor_geom, 3]
+                camera = _palm_camera(data, palm, azimuth, elevation, distance)
+                renderer.update_scene(data, camera=camera)
+                image = renderer.render().copy()
+                renderer.enable_depth_rendering()
+                renderer.update_scene(data, camera=camera)
+                depth = renderer.render()
+                renderer.disable_depth_rendering()
+                image[depth >= 0.98 * depth.max()] = BACKGROUND_RGB  # nothing drawn there: the far plane
+                images.append(image)
+        return np.concatenate(images, axis=1)
+    finally:
+        model.geom_rgba[:] = rgba
+        model.vis.headlight.ambient[:], model.vis.headlight.diffuse[:] = headlight
 
 
 @dataclasses.dataclass
@@ -24,8 +100,8 @@ class Replayer:
             self.engines[kind, size] = GraspEngine(scene, grasp, seed=int(self.config["seed"]), backend="native")
         return self.engines[kind, size]
 
-    def render(self, kind: str, size: str, grasp_id: int, held_mask, width: int = 400, height: int = 300):
-        """(image of the hand after the hold, whether the replay held the same objects)."""
+    def render(self, kind: str, size: str, grasp_id: int, held_mask, width: int = 320, height: int = 280):
+        """(the three views of the hand after the hold, whether the replay held the same objects)."""
         key = (int(grasp_id), width, height)
         if key not in self.drawn:
             self.drawn[key] = self._render(kind, size, grasp_id, held_mask, width, height)
@@ -36,8 +112,12 @@ class Replayer:
         row, data = engine.replay(int(grasp_id), with_data=True)
         same = bool(np.array_equal(row["held_mask"], held_mask))
         if data is None:  # diverged on replay: nothing to draw
-            return np.zeros((height, width, 3), np.uint8), same
-        # the fingers hang below the palm after the lift: look at them from the side, slightly below
-        fingers = data.xpos[engine.model.body(bh.PALM_BODY).id] - [0.0, 0.0, 0.09]
-        camera = look_at(fingers, distance_m=0.32, azimuth_deg=120.0, elevation_deg=8.0)
-        return render_rgb(engine.model, data, width, height, camera=camera), same
+            return np.zeros((height, width * len(VIEWS), 3), np.uint8), same
+        model, layout = engine.model, engine.layout
+        body_geoms = lambda bodies: np.flatnonzero(np.isin(model.geom_bodyid, bodies))
+        objects = np.asarray(layout.object_bodies)
+        held = body_geoms(objects[np.asarray(row["held_mask"], bool)])
+        hand = np.array([g for g in range(model.ngeom) if model.geom(g).name.startswith("bh_")])
+        hidden = np.setdiff1d(np.concatenate([body_geoms(objects), np.flatnonzero(model.geom_bodyid == 0)]),
+                              np.concatenate([held, [model.geom("floor").id]]))
+        return draw_views(model, data, held, hand, hidden, model.geom("floor").id, width, height), same
