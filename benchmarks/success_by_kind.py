@@ -1,54 +1,61 @@
 """Success rate and held-count distribution for every object kind and size, on the defaults.
 
-    python benchmarks/success_by_kind.py [--grasps 48] [--kinds sphere,cone]
+    python benchmarks/success_by_kind.py [--grasps 96] [--kinds sphere,cone] [--set NAME=VALUE ...] [--name NAME]
 
-Prints one line per kind and size and writes benchmarks/results/success_by_kind.json.
+Grasp ids 0..n-1 of seed 0 on native for each kind and size (each with the settings
+of --set, `python -m mogx.collect --set`'s names). Prints a markdown table row per kind
+and size, and writes benchmarks/results/NAME.json (default success_by_kind) as it goes.
 """
 
 import argparse
-import time
+import sys
 
-import numpy as np
-
-from _common import save
-from mogx.models.objects import OBJECT_KINDS, sizes_of
+from _common import positive_int, save
+from mogx.models.objects import OBJECT_KINDS, check_kind, sizes_of
 from mogx.models.scene import SceneConfig
 from mogx.rollout.config import GraspConfig
-from mogx.rollout.engine import GraspEngine
+from mogx.rollout.settings import apply_settings, parse_settings
+from sweep import run_row
+
+GOAL = 1191  # the paper preset's successes per kind and size (26,200 over 22)
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--grasps", type=int, default=48)
+    parser.add_argument("--grasps", type=positive_int, default=96)
     parser.add_argument("--kinds", default=",".join(OBJECT_KINDS))
-    parser.add_argument("--batch", type=int, default=48)
+    parser.add_argument("--batch", type=positive_int, default=48)
+    parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE")
+    parser.add_argument("--name", default="success_by_kind", help="results file: benchmarks/results/NAME.json")
     args = parser.parse_args()
+    try:
+        kinds = args.kinds.split(",")
+        for kind in kinds:
+            check_kind(kind)
+        settings = parse_settings(args.set)
+        for kind in kinds:
+            for size in sizes_of(kind):
+                apply_settings(GraspConfig(), SceneConfig(kind, size), settings)
+    except ValueError as error:
+        parser.error(str(error))
     table = {}
-    for kind in args.kinds.split(","):
+    print("| kind | size | success | held 0/1/2/3/4/5/6+ | diverged | thrown | grasps/s |")
+    print("| --- | --- | --- | --- | --- | --- | --- |")
+    for kind in kinds:
         for size in sizes_of(kind):
-            engine = GraspEngine(SceneConfig(kind, size), GraspConfig(), seed=0, backend="native",
-                                 batch_size=args.batch)
-            start = time.perf_counter()
-            rows = engine.run(np.arange(args.grasps))
-            seconds = time.perf_counter() - start
-            counts = np.bincount(rows["held_count"], minlength=6)
-            entry = {"grasps": args.grasps, "success_rate": float(rows["success"].mean()),
-                     "held_count_histogram": counts.tolist(), "diverged": int(rows["diverged"].sum()),
-                     "grasps_throwing_out": int((rows["thrown_count"] > 0).sum()),
-                     "objects_thrown_out": int(rows["thrown_count"].sum()),
-                     "grasps_per_s": args.grasps / seconds}
+            entry = dict(grasps=args.grasps, **run_row(kind, size, settings, args.grasps, args.batch))
             table[f"{kind}/{size}"] = entry
-            print(f"{kind:20s} {size:6s} success {entry['success_rate']:6.1%}  held 0..: {counts.tolist()}  "
-                  f"diverged {entry['diverged']}  thrown out {entry['objects_thrown_out']}  {entry['grasps_per_s']:.2f} grasps/s", flush=True)
-            save("success_by_kind", table, show=False)
-    # the paper preset's projection: 1,191 successes per kind and size at the measured rates
-    goal = 1191
-    hours = {k: goal / (e["success_rate"] * e["grasps_per_s"]) / 3600 if e["success_rate"] else float("inf")
-             for k, e in table.items()}
-    never = [k for k, h in hours.items() if h == float("inf")]
-    print(f"projected time for {goal} successes each: {sum(h for h in hours.values() if h < float('inf')):.1f} h "
-          f"for the {len(hours) - len(never)} kinds and sizes with any success; never for {len(never)}: "
-          f"{', '.join(never)}")
+            print(f"| {kind} | {size} | {entry['success_rate']:.1%} | {'/'.join(map(str, entry['held_hist']))} | "
+                  f"{entry['diverged']} | {entry['thrown_out']} | {entry['grasps_per_s']:.2f} |", flush=True)
+            save(args.name, dict(command=" ".join(["python", "benchmarks/success_by_kind.py"] + sys.argv[1:]),
+                                 settings=settings, kinds=table), show=False)
+    rates = [e["success_rate"] for e in table.values()]
+    hours = {k: GOAL / (e["success_rate"] * e["grasps_per_s"]) / 3600 for k, e in table.items() if e["success_rate"]}
+    never = [k for k in table if k not in hours]
+    print(f"mean success {sum(rates) / len(rates):.1%}; at or above 10 %: {sum(r >= 0.1 for r in rates)} of {len(rates)}; "
+          f"held 4 or more seen in {sum(e['max_held'] >= 4 for e in table.values())}")
+    print(f"projected time for {GOAL} successes each: {sum(hours.values()):.1f} h for the {len(hours)} kinds and "
+          f"sizes with any success; never for {len(never)}: {', '.join(never)}")
 
 
 if __name__ == "__main__":
