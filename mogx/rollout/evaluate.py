@@ -53,7 +53,7 @@ def hand_geom_parts(model: mujoco.MjModel) -> dict[int, tuple[str, int]]:
     return parts
 
 
-def _contact_bit(model, data, contact, geom: int, kind: str, k: int) -> int:
+def contact_bit(model, data, contact, geom: int, kind: str, k: int) -> int:
     if kind == "palm":
         return PALM
     if kind == "other":
@@ -115,7 +115,7 @@ def evaluate(model: mujoco.MjModel, data: mujoco.MjData, layout: SceneLayout, co
         for obj, geom in ((o1, c.geom2), (o2, c.geom1)):
             if obj is not None and int(geom) in hand_parts:
                 kind, k = hand_parts[int(geom)]
-                bit = _contact_bit(model, data, c, int(geom), kind, k)
+                bit = contact_bit(model, data, c, int(geom), kind, k)
                 contact_parts[obj] |= np.uint16(1 << bit)
                 hand_force[obj, bit] += normal_n
     held = carried_by_hand(in_air, contact_parts != 0, touching)

@@ -1,0 +1,98 @@
+"""One grasp tick by tick: where the wrist stalls, how the fingers close, what touches the hand.
+
+    python benchmarks/trace_grasp.py --kind cuboid --size large --grasp-id 1 [--set NAME=VALUE ...]
+                                     [--every 5] [--render DIR]
+
+Steps the grasp on one MjData exactly as native does (the same plan, controls and
+substeps), and prints every --every ticks: the wrist's height and target, the
+proximal and distal angles, the motor targets, and how many objects touch the hand.
+At the closing's last tick it lists each contact between the hand and an object: the
+hand part (evaluate's contact bits: palm, proximal, distal, tip, side, other = backs
+of the links and knuckles) and the object's place in the palm frame. With --render,
+pictures of the closing's start and end and of the lift go to DIR (MUJOCO_GL=osmesa
+without a display). For reading what stops a grasp; no figure depends on it being fast.
+"""
+
+import argparse
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from _common import add_scene_args, positive_int
+from mogx.models import barrett_constants as bh
+from mogx.models.scene import SceneConfig
+from mogx.rollout.config import GraspConfig
+from mogx.rollout.engine import GraspEngine
+from mogx.rollout.evaluate import PART_NAMES, contact_bit, evaluate, hand_geom_parts
+from mogx.rollout.settings import apply_settings, parse_settings
+
+
+def hand_contacts(model, data, layout) -> list[tuple[int, str]]:
+    """(object index, hand part name) of each contact between the hand and an object."""
+    parts, objects = hand_geom_parts(model), {int(b): i for i, b in enumerate(layout.object_bodies)}
+    found = []
+    for contact in data.contact[: data.ncon]:
+        for hand_geom, other in ((contact.geom1, contact.geom2), (contact.geom2, contact.geom1)):
+            obj = objects.get(int(model.geom_bodyid[other]))
+            if int(hand_geom) in parts and obj is not None:
+                kind, k = parts[int(hand_geom)]
+                found.append((obj, PART_NAMES[contact_bit(model, data, contact, int(hand_geom), kind, k)]))
+    return found
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_scene_args(parser)
+    parser.add_argument("--grasp-id", type=int, default=0)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE")
+    parser.add_argument("--every", type=positive_int, default=5, help="print every N ticks")
+    parser.add_argument("--render", metavar="DIR", help="write pictures of the key ticks here")
+    args = parser.parse_args()
+    try:
+        grasp, scene = apply_settings(GraspConfig(), SceneConfig(args.kind, args.size, args.n_objects),
+                                      parse_settings(args.set))
+        if args.grasp_id < 0:
+            raise ValueError(f"--grasp-id must be a non-negative integer, got {args.grasp_id}")
+    except ValueError as error:
+        parser.error(str(error))
+    engine = GraspEngine(scene, grasp, seed=args.seed, backend="native", batch_size=1)
+    model, layout = engine.model, engine.layout
+    keys, plan, schedule = engine.plan([args.grasp_id])
+    at = lambda field: int(schedule[field][0])
+    print(f"grasp {args.grasp_id}: spread {plan['spread_rad'][0]:.2f} rad, pile top {engine.pile_top[plan['pile'][0]]:.3f} m, "
+          f"wrist goal {schedule['goal_z'][0]:.3f} m, closing ticks {at('t_descend')}-{at('t_close_end')}, end {at('t_end')}")
+    data = mujoco.MjData(model)
+    data.qpos[:], data.ctrl[:] = engine.initial_state(0, plan, schedule)
+    target = np.full((1, 3), grasp.preshape_rad)
+    key_ticks = {at("t_descend"): "closing_start", at("t_close_end") - 1: "closing_end", at("t_close_end") + 8: "lifting"}
+    for tick in range(at("t_end")):
+        wrist, spread, target = engine.controls(keys, plan, schedule, np.array([tick]), target)
+        data.ctrl[layout.wrist_ctrl], data.ctrl[layout.finger_ctrl] = wrist[0], target[0]
+        data.ctrl[layout.spread_ctrl] = spread[0]
+        mujoco.mj_step(model, data, nstep=grasp.substeps)
+        contacts = hand_contacts(model, data, layout)
+        if tick % args.every == 0 or tick in key_ticks:
+            print(f"tick {tick:3d}  wrist z {data.qpos[layout.wrist_qpos[2]]:.3f} (target {wrist[0][2]:.3f})  "
+                  f"proximal {np.round(data.qpos[layout.proximal_qpos], 2)}  distal {np.round(data.qpos[layout.distal_qpos], 2)}  "
+                  f"motor targets {np.round(target[0], 2)}  objects touching the hand {len({o for o, _ in contacts})}")
+        if tick == at("t_close_end") - 1:
+            palm_rot, palm_pos = data.xmat[layout.palm_body].reshape(3, 3), data.xpos[layout.palm_body]
+            for obj, part in sorted(set(contacts)):
+                local = palm_rot.T @ (data.xpos[layout.object_bodies[obj]] - palm_pos)
+                print(f"    object {obj:3d} on {part:12s} {np.hypot(*local[:2]) * 100:5.1f} cm off the palm axis, "
+                      f"{(local[2] - bh.PALM_FACE_BELOW_WRIST_M) * 100:5.1f} cm below the palm's face")
+        if args.render and tick in key_ticks:
+            from mogx.models.render import look_at, render_rgb, save_png
+
+            Path(args.render).mkdir(parents=True, exist_ok=True)
+            camera = look_at(data.xpos[layout.palm_body] - [0, 0, 0.08], 0.45, 90, -10)
+            save_png(render_rgb(model, data, 640, 480, camera), Path(args.render) / f"{key_ticks[tick]}.png")
+    mujoco.mj_forward(model, data)
+    outcome = evaluate(model, data, layout, grasp, engine.pile_outside[plan["pile"][0]])
+    print(f"held {outcome['held_count']}, thrown {outcome['thrown_count']}")
+
+
+if __name__ == "__main__":
+    main()
