@@ -237,3 +237,28 @@ COMBINATIONS = {
 def test_the_papers_barrett_combinations(expected):
     r = COMBINATIONS[expected]
     assert label(r) == expected, explain(read_grasp(**r, preshape_rad=PRESHAPE_RAD))
+
+
+# --- the reference set labelled by eye (tests/data/reference_labels.json) ----------------------------------
+def test_the_reference_set_is_well_formed():
+    from pathlib import Path
+
+    from mogx.analysis import reference
+
+    ref = reference.load(Path(__file__).parent / "data" / "reference_labels.json")
+    grasps = ref["grasps"]
+    assert len(grasps) == 60 and len({g["grasp_id"] for g in grasps}) == 60
+    assert sum(g["split"] == "held_out" for g in grasps) == 30
+    assert all(g["label"] and g["note"] and g["dataset"] in ref["datasets"] for g in grasps)
+    assert all(source["command"].startswith("python -m mogx.collect") for source in ref["datasets"].values())
+
+
+def test_agreement_counts_exact_labels_and_names_the_confusions():
+    from mogx.analysis.reference import agreement
+
+    ref = {"grasps": [{"grasp_id": 1, "split": "held_out", "label": "cup"},
+                      {"grasp_id": 2, "split": "held_out", "label": "funnel & abduction_clip"},
+                      {"grasp_id": 3, "split": "tune", "label": "tracks"}]}
+    result = agreement(ref, {1: "cup", 2: "cup & abduction_clip", 3: "unlabelled"})
+    assert result["held_out"]["agree"] == 1 and result["held_out"]["confusions"] == {"funnel -> cup": 1}
+    assert result["tune"]["confusions"] == {"tracks -> unlabelled": 1}

@@ -52,11 +52,11 @@ def plot(values: dict, t: Thresholds, preshape_rad: float, path) -> None:
         ax.set_xscale("log")
         ax.axvline(t.press_n, color="k", ls="--", label=f"press_n {t.press_n} N")
         ax.legend(fontsize=7)
-    ax.set(xlabel="normal force of a touching contact (N, 0 at 1e-3)", ylabel="contacts")
+    ax.set(xlabel="normal force of a contact (N; 0 drawn at 1e-3)", ylabel="contacts")
     ax = axes[1]
     ax.hist(values["flexion"], np.linspace(0, 1, 41))
     ax.axvline(t.large_flexion_from(preshape_rad), color="k", ls="--", label="large from (90 deg proximal)")
-    ax.set(xlabel="flexion of a touching finger (share of the reach from the preshape)", ylabel="fingers")
+    ax.set(xlabel="touching finger: share of the reach", ylabel="fingers")
     ax.legend(fontsize=7)
     ax = axes[2]
     ax.hist(np.rad2deg(values["spread_rad"]), np.linspace(0, 180, 37))

@@ -1,0 +1,131 @@
+"""The reference set: successes labelled by eye from their pictures, against the rules' labels.
+
+    python -m mogx.analysis.reference sheets tests/data/reference_labels.json --out sheets/
+    python -m mogx.analysis.reference agree tests/data/reference_labels.json
+
+The JSON file names, for each data set it draws from, the command that collects it (its source: the
+grasps are replayed from it, the data set itself is not kept) and, per grasp, the label given by eye
+(the paper's type names joined by " & ", "multiple T" as in mogx.analyze), the split ("tune": used to
+set the thresholds, "held_out": only to measure agreement) and a note of what the pictures show.
+`sheets` draws the pictures the labels were given from (four grasps a sheet, three views each, the
+grasp id only: no rule's label); `agree` prints exact agreement per split and the confusions.
+"""
+
+import argparse
+import json
+import sys
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+
+from mogx import dataset as mogx_dataset
+from mogx.analysis.features import grasp_records
+from mogx.analysis.types import TYPES, UNLABELLED, label_all, label_name
+
+SPLITS = ("tune", "held_out")
+
+
+def load(path) -> dict:
+    reference = json.loads(Path(path).read_text())
+    for g in reference["grasps"]:
+        if g["split"] not in SPLITS:
+            raise ValueError(f"grasp {g['grasp_id']}: split {g['split']!r}; valid: {', '.join(SPLITS)}")
+        for t in (_types(g["label"]) if g["label"] else ()):
+            if t not in TYPES and t != UNLABELLED:
+                raise ValueError(f"grasp {g['grasp_id']}: unknown type {t!r}; valid: {', '.join(TYPES)}")
+    return reference
+
+
+def _types(label: str) -> set:
+    return {t.removeprefix("multiple ") for t in label.split(" & ")}
+
+
+def rule_labels(reference: dict, root: Path) -> dict:
+    """grasp id -> the rules' label, from each source data set (paths relative to root)."""
+    out = {}
+    for name, source in reference["datasets"].items():
+        ds = mogx_dataset.open(root / source["dir"])
+        ids = [g["grasp_id"] for g in reference["grasps"] if g["dataset"] == name]
+        rows = np.flatnonzero(np.isin(ds["grasp_id"], ids))
+        records = grasp_records(ds, rows)
+        counts = label_all(records, float(ds.config["grasp"]["preshape_rad"]))
+        out.update({int(i): label_name(c) for i, c in zip(records["grasp_id"], counts)})
+        ds.close()
+    return out
+
+
+def agreement(reference: dict, rules: dict) -> dict:
+    """Per split: grasps, exact agreements, and the confusions (eye's type, rules' type or 'none')."""
+    result = {}
+    for split in SPLITS:
+        grasps = [g for g in reference["grasps"] if g["split"] == split]
+        confusions = Counter()
+        same = 0
+        for g in grasps:
+            eye, rule = g["label"], rules[g["grasp_id"]]
+            same += eye == rule
+            if eye != rule:
+                missed, extra = _types(eye) - _types(rule), _types(rule) - _types(eye)
+                for t in missed or {"(count)"}:
+                    for u in extra or {"none"}:
+                        confusions[f"{t} -> {u}"] += 1
+        result[split] = dict(grasps=len(grasps), agree=same, share=same / max(len(grasps), 1),
+                             confusions=dict(confusions.most_common()))
+    return result
+
+
+def sheets(reference: dict, root: Path, out: Path, per_sheet: int = 4) -> list:
+    """PNG sheets of the grasps' pictures, captioned with the grasp id only."""
+    from mogx.analysis.render import Replayer
+    from mogx.analysis import plots
+
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    for name, source in reference["datasets"].items():
+        ds = mogx_dataset.open(root / source["dir"])
+        replayer = Replayer(ds.config)
+        grasps = [g for g in reference["grasps"] if g["dataset"] == name]
+        for start in range(0, len(grasps), per_sheet):
+            images, captions = [], []
+            for g in grasps[start: start + per_sheet]:
+                row = int(np.flatnonzero(ds["grasp_id"] == g["grasp_id"])[0])
+                image, _ = replayer.render(ds.read("object", [row])[0], ds.read("size", [row])[0], g["grasp_id"],
+                                           ds.read("held_mask", [row])[0])
+                images.append([image])
+                captions.append([f"#{g['grasp_id']} {ds.read('object', [row])[0]}: below | side | front"])
+            path = out / f"{name}_{start // per_sheet:02d}.png"
+            plots.image_grid(images, [""] * len(images), path, captions)
+            written.append(path)
+        ds.close()
+    return written
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="python -m mogx.analysis.reference", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("action", help="sheets or agree")
+    p.add_argument("labels", help="the reference set's JSON file")
+    p.add_argument("--root", default=".", help="where the source data sets' dirs are (default .)")
+    p.add_argument("--out", help="sheets: the directory to write")
+    args = p.parse_args(argv)
+    if args.action not in ("sheets", "agree"):
+        p.error(f"unknown action {args.action!r}; valid: sheets, agree")
+    try:
+        reference = load(args.labels)
+        root = Path(args.root)
+        if args.action == "sheets":
+            if not args.out:
+                p.error("sheets needs --out DIR")
+            for path in sheets(reference, root, Path(args.out)):
+                print(path)
+            return 0
+        result = agreement(reference, rule_labels(reference, root))
+    except (FileNotFoundError, ValueError) as error:
+        p.error(str(error))
+    print(json.dumps(result, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
