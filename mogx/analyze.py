@@ -161,13 +161,12 @@ def analyze(data_dir, out: Path | None = None, method: str = "kmeans", k: int | 
         raise UsageError("--k applies to kmeans and agglomerative; hdbscan finds its own number of clusters")
     if len(ds) == 0:
         raise UsageError(f"{ds.path} holds no grasps yet")
-    render_missing = ""
     if render:  # before any work: a missing OpenGL would otherwise crash after it
         from mogx.analysis.render import rendering_problem
 
-        render_missing = rendering_problem()
-        if render_missing:
-            raise UsageError(render_missing)
+        problem = rendering_problem()
+        if problem:
+            raise UsageError(problem)
     rows = np.flatnonzero(ds["success"] & ~ds["diverged"])
     if len(rows) < clustering.MIN_GRASPS:
         raise UsageError(f"{ds.path} holds {len(rows)} successful grasps; clustering needs at least "
