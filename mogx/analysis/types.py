@@ -356,9 +356,12 @@ def explain(g: Grasp, t: Thresholds = Thresholds()) -> str:
         lines.extend(f"    [{'x' if c.held else ' '}] {c.name}: {c.measured}" for c in conditions)
 
     rest = contained(g, t)
-    lines.append(f"shape types, over the {rest.held_count} held object(s) no function type holds:")
-    for name, conditions in shape_conditions(rest, t).items():
-        block(PAPER_NAMES[name], conditions)
+    if rest.held_count:
+        lines.append(f"shape types, over the {rest.held_count} held object(s) no function type holds:")
+        for name, conditions in shape_conditions(rest, t).items():
+            block(PAPER_NAMES[name], conditions)
+    else:
+        lines.append("shape types: none to read, a function type holds every group")
     for i, group in enumerate(g.groups):
         lines.append(f"\ngroup {i}: objects {group[0].tolist()}, touching {group[1]}")
         for name, conditions in function_conditions(g, group, t).items():
