@@ -273,6 +273,8 @@ def _html(summary: dict, figures: dict, out: Path) -> str:
     forces = ("" if summary["forces"] else f" This data set (schema {summary['schema_version']}) has no contact "
               "forces: every touch counted as a press, so the function types are read from touches only.")
     combos = "".join(f"<tr><td>{e(c)}</td><td>{n}</td></tr>" for c, n in summary["combinations"].items())
+    unlabelled = "".join(f"<tr><td>#{g}</td><td>{e(PAPER_NAMES[c['closest']])}</td><td>{e('; '.join(c['failed']))}</td></tr>"
+                         for g, c in list(summary["unlabelled_closest"].items())[:30])
     c = summary["clustering"]
     found = sum(1 for p in summary["paper"] if p["grasps"])
     pictures = "".join(f"<h3>{e(title)}</h3><img src='{e(os.path.relpath(path, out))}' style='max-width:100%'>"
@@ -294,6 +296,9 @@ Examples: the grasp of each type nearest its mean in the standardised features, 
 <table><tr><th>type</th><th>paper, Barrett</th><th>grasps</th><th>share of successes</th><th>typical example</th>
 <th></th></tr>{paper}</table>
 <h2>Labels and combinations</h2><table><tr><th>label</th><th>grasps</th></tr>{combos}</table>
+<h2>Unlabelled grasps: the closest type and what failed</h2><p>(the first 30; <code>python -m mogx.analyze DIR
+--explain GRASP_ID</code> prints every condition)</p>
+<table><tr><th>grasp</th><th>closest type</th><th>failed conditions</th></tr>{unlabelled}</table>
 <h2>Figures</h2>{pictures}</body></html>"""
 
 
