@@ -77,7 +77,7 @@ def main():
     if not variants:
         parser.error("nothing to run: --no-base needs at least one --variant")
     results = []
-    print(f"| kind | size | variant | success | held 0/1/2/3/4/5/6+ | diverged | thrown | grasps/s |")
+    print("| kind | size | variant | success | held 0/1/2/3/4/5/6+ | diverged | thrown | grasps/s |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for kind, size in args.kinds:
         for label, settings in variants:

@@ -6,9 +6,9 @@
 Steps the grasp on one MjData exactly as native does (the same plan, controls and
 substeps), and prints every --every ticks: the wrist's height and target, the
 proximal and distal angles, the motor targets, and how many objects touch the hand.
-At the closing's last tick it lists each contact between the hand and an object: the
-hand part (evaluate's contact bits: palm, proximal, distal, tip, side, other = backs
-of the links and knuckles) and the object's place in the palm frame. With --render,
+At the closing's last tick it lists each object touching the hand: the hand parts it
+touches (evaluate's contact bits: palm, proximal, distal, tip, side, other = backs of
+the links and knuckles) and its place in the palm frame. With --render,
 pictures of the closing's start and end and of the lift go to DIR (MUJOCO_GL=osmesa
 without a display). For reading what stops a grasp; no figure depends on it being fast.
 """
@@ -24,21 +24,15 @@ from mogx.models import barrett_constants as bh
 from mogx.models.scene import SceneConfig
 from mogx.rollout.config import GraspConfig
 from mogx.rollout.engine import GraspEngine
-from mogx.rollout.evaluate import PART_NAMES, contact_bit, evaluate, hand_geom_parts
+from mogx.rollout.evaluate import PART_NAMES, evaluate, hand_contacts
 from mogx.rollout.settings import apply_settings, parse_settings
 
 
-def hand_contacts(model, data, layout) -> list[tuple[int, str]]:
-    """(object index, hand part name) of each contact between the hand and an object."""
-    parts, objects = hand_geom_parts(model), {int(b): i for i, b in enumerate(layout.object_bodies)}
-    found = []
-    for contact in data.contact[: data.ncon]:
-        for hand_geom, other in ((contact.geom1, contact.geom2), (contact.geom2, contact.geom1)):
-            obj = objects.get(int(model.geom_bodyid[other]))
-            if int(hand_geom) in parts and obj is not None:
-                kind, k = parts[int(hand_geom)]
-                found.append((obj, PART_NAMES[contact_bit(model, data, contact, int(hand_geom), kind, k)]))
-    return found
+def touching_parts(model, data, layout) -> dict[int, list[str]]:
+    """Object index -> names of the hand parts it touches now (evaluate's contact bits)."""
+    contact_parts = hand_contacts(model, data, layout)[0]
+    return {int(i): [name for b, name in enumerate(PART_NAMES) if contact_parts[i] >> b & 1]
+            for i in np.flatnonzero(contact_parts)}
 
 
 def main():
@@ -72,16 +66,16 @@ def main():
         data.ctrl[layout.wrist_ctrl], data.ctrl[layout.finger_ctrl] = wrist[0], target[0]
         data.ctrl[layout.spread_ctrl] = spread[0]
         mujoco.mj_step(model, data, nstep=grasp.substeps)
-        contacts = hand_contacts(model, data, layout)
+        touching = touching_parts(model, data, layout)
         if tick % args.every == 0 or tick in key_ticks:
             print(f"tick {tick:3d}  wrist z {data.qpos[layout.wrist_qpos[2]]:.3f} (target {wrist[0][2]:.3f})  "
                   f"proximal {np.round(data.qpos[layout.proximal_qpos], 2)}  distal {np.round(data.qpos[layout.distal_qpos], 2)}  "
-                  f"motor targets {np.round(target[0], 2)}  objects touching the hand {len({o for o, _ in contacts})}")
+                  f"motor targets {np.round(target[0], 2)}  objects touching the hand {len(touching)}")
         if tick == at("t_close_end") - 1:
             palm_rot, palm_pos = data.xmat[layout.palm_body].reshape(3, 3), data.xpos[layout.palm_body]
-            for obj, part in sorted(set(contacts)):
+            for obj, parts in sorted(touching.items()):
                 local = palm_rot.T @ (data.xpos[layout.object_bodies[obj]] - palm_pos)
-                print(f"    object {obj:3d} on {part:12s} {np.hypot(*local[:2]) * 100:5.1f} cm off the palm axis, "
+                print(f"    object {obj:3d} on {', '.join(parts):24s} {np.hypot(*local[:2]) * 100:5.1f} cm off the palm axis, "
                       f"{(local[2] - bh.PALM_FACE_BELOW_WRIST_M) * 100:5.1f} cm below the palm's face")
         if args.render and tick in key_ticks:
             from mogx.models.render import look_at, render_rgb, save_png

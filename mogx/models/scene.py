@@ -74,15 +74,13 @@ class SceneConfig:
     def __post_init__(self):
         check_size(self.kind, self.size)
         self.object()  # checks size_m against the kind
-        for name, lo, hi in (("object_friction", 0.0, 3.0), ("object_solref_s", 0.001, 0.1)):
+        # (name, lo, hi, may be None); 150 N: a UR5e's default protective stop force
+        for name, lo, hi, optional in (("object_friction", 0.0, 3.0, True), ("object_solref_s", 0.001, 0.1, True),
+                                       ("hand_friction", 0.0, 3.0, False), ("wrist_push_n", 0.5, 150.0, False)):
             value = getattr(self, name)
-            if value is not None and not (isinstance(value, (int, float)) and lo <= value <= hi):
-                raise ValueError(f"SceneConfig.{name} must be None or in [{lo}, {hi}], got {value!r}")
-        if not (isinstance(self.hand_friction, (int, float)) and 0.0 <= self.hand_friction <= 3.0):
-            raise ValueError(f"SceneConfig.hand_friction must be in [0, 3], got {self.hand_friction!r}")
-        if not (isinstance(self.wrist_push_n, (int, float)) and 0.5 <= self.wrist_push_n <= 150.0):
-            # 150 N: a UR5e's default protective stop force
-            raise ValueError(f"SceneConfig.wrist_push_n must be in [0.5, 150] N, got {self.wrist_push_n!r}")
+            if not ((optional and value is None) or (isinstance(value, (int, float)) and lo <= value <= hi)):
+                raise ValueError(f"SceneConfig.{name} must be {'None or ' if optional else ''}in [{lo}, {hi}], "
+                                 f"got {value!r}")
         lo, hi = N_OBJECTS_RANGE
         if not (isinstance(self.n_objects, (int, np.integer)) and lo <= self.n_objects <= hi):
             raise ValueError(f"n_objects must be an integer in [{lo}, {hi}], got {self.n_objects!r}")

@@ -53,7 +53,7 @@ def hand_geom_parts(model: mujoco.MjModel) -> dict[int, tuple[str, int]]:
     return parts
 
 
-def contact_bit(model, data, contact, geom: int, kind: str, k: int) -> int:
+def _contact_bit(model, data, contact, geom: int, kind: str, k: int) -> int:
     if kind == "palm":
         return PALM
     if kind == "other":
@@ -82,18 +82,11 @@ def carried_by_hand(in_air: np.ndarray, touches_hand: np.ndarray, touching: np.n
         held = grown
 
 
-def evaluate(model: mujoco.MjModel, data: mujoco.MjData, layout: SceneLayout, config: GraspConfig,
-             outside_at_start: np.ndarray | None = None) -> dict:
-    """Outcome fields of one grasp from its final state (mj_forward must have run);
-    outside_at_start: per object, outside the bin when the grasp started (default: none was)."""
+def hand_contacts(model: mujoco.MjModel, data: mujoco.MjData, layout: SceneLayout):
+    """What touches what, now, for every object (held or not): (contact_parts (n,) uint16 bits of the
+    hand parts it touches, touching (n, n) bool between objects, hand_force (n, parts) and
+    object_force (n, n): summed normal forces in N, from mj_contactForce)."""
     n = layout.n_objects
-    pos = data.xpos[layout.object_bodies]
-    obj_vel = data.qvel[layout.object_dof].reshape(n, 6)[:, :3]
-    hand_vel = data.qvel[layout.wrist_dof[:3]]
-    palm_pos, palm_rot = data.xpos[layout.palm_body], data.xmat[layout.palm_body].reshape(3, 3)
-    in_air = ((pos[:, 2] > layout.rim_z + config.held_margin_m)
-              & (np.linalg.norm(pos - palm_pos, axis=1) < config.held_radius_m)
-              & (np.linalg.norm(obj_vel - hand_vel, axis=1) < HELD_SPEED_M_S))
     body_to_obj = {int(b): i for i, b in enumerate(layout.object_bodies)}
     hand_parts = hand_geom_parts(model)
     contact_parts = np.zeros(n, np.uint16)
@@ -115,9 +108,25 @@ def evaluate(model: mujoco.MjModel, data: mujoco.MjData, layout: SceneLayout, co
         for obj, geom in ((o1, c.geom2), (o2, c.geom1)):
             if obj is not None and int(geom) in hand_parts:
                 kind, k = hand_parts[int(geom)]
-                bit = contact_bit(model, data, c, int(geom), kind, k)
+                bit = _contact_bit(model, data, c, int(geom), kind, k)
                 contact_parts[obj] |= np.uint16(1 << bit)
                 hand_force[obj, bit] += normal_n
+    return contact_parts, touching, hand_force, object_force
+
+
+def evaluate(model: mujoco.MjModel, data: mujoco.MjData, layout: SceneLayout, config: GraspConfig,
+             outside_at_start: np.ndarray | None = None) -> dict:
+    """Outcome fields of one grasp from its final state (mj_forward must have run);
+    outside_at_start: per object, outside the bin when the grasp started (default: none was)."""
+    n = layout.n_objects
+    pos = data.xpos[layout.object_bodies]
+    obj_vel = data.qvel[layout.object_dof].reshape(n, 6)[:, :3]
+    hand_vel = data.qvel[layout.wrist_dof[:3]]
+    palm_pos, palm_rot = data.xpos[layout.palm_body], data.xmat[layout.palm_body].reshape(3, 3)
+    in_air = ((pos[:, 2] > layout.rim_z + config.held_margin_m)
+              & (np.linalg.norm(pos - palm_pos, axis=1) < config.held_radius_m)
+              & (np.linalg.norm(obj_vel - hand_vel, axis=1) < HELD_SPEED_M_S))
+    contact_parts, touching, hand_force, object_force = hand_contacts(model, data, layout)
     held = carried_by_hand(in_air, contact_parts != 0, touching)
     thrown_out = ~held & outside_bin(layout, pos)
     if outside_at_start is not None:
