@@ -115,13 +115,14 @@ def test_free_closing_couples_distal_at_one_third():
 
 
 def _blocked_hand():
-    """The hand with a fixed post that stops F3's proximal link near 45 deg of flexion."""
+    """The hand with a fixed post that stops F3's proximal link near 40 deg of flexion; 3 cm deep, so that
+    the finger's 2.2 N m stall cannot push the link through it."""
     spec = hand_spec()
     # F3's proximal link swings in the palm's y-z plane from (0, 0.05, 0.076); the palm
     # faces world -z, so a post at 45 deg along the link sits at world y ~ -(0.05 + 0.035),
     # z ~ -(0.076 + 0.035): the palm frame is flipped about x.
     spec.worldbody.add_geom(name="post", type=mujoco.mjtGeom.mjGEOM_BOX, pos=[0, -0.093, -0.128],
-                            size=[0.03, 0.005, 0.005], contype=4, conaffinity=2)
+                            size=[0.03, 0.005, 0.015], contype=4, conaffinity=2)
     return spec.compile()
 
 

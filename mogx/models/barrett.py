@@ -77,7 +77,7 @@ def _add_tactile_grid(spec, body, pad: str, center, axis_u, axis_v, extent_u, ex
             spec.add_sensor(name=name, type=mujoco.mjtSensor.mjSENS_TOUCH, objtype=mujoco.mjtObj.mjOBJ_SITE, objname=name)
 
 
-def _add_finger(spec, palm, k: int) -> None:
+def _add_finger(spec, palm, k: int, stall_nm: float, breakaway_nm: float) -> None:
     r, j = bh.FINGER_R[k - 1], bh.FINGER_J[k - 1]
     # Row 1 of the D-H table: Tx(r Aw) Rz(r theta_spread - j pi/2) Tz(Dw).
     base_pos, base_quat = [r * bh.AW_M, 0.0, bh.DW_M], _quat_z(-j * np.pi / 2)
@@ -128,12 +128,12 @@ def _add_finger(spec, palm, k: int) -> None:
     act = spec.add_actuator(name=f"bh_f{k}", target=f"bh_f{k}_motor", trntype=mujoco.mjtTrn.mjTRN_JOINT)
     act.set_to_position(kp=bh.MOTOR_KP_NM_PER_RAD)
     act.ctrlrange, act.ctrllimited = bh.PROXIMAL_RANGE_RAD, True
-    act.forcerange, act.forcelimited = (-bh.FINGER_STALL_NM, bh.FINGER_STALL_NM), True
+    act.forcerange, act.forcelimited = (-stall_nm, stall_nm), True
     # Distal gear: distal = motor / 3 (375:1 against 125:1).
     spec.add_equality(name=f"bh_f{k}_distal_gear", type=mujoco.mjtEq.mjEQ_JOINT, name1=f"bh_j{k}3",
                       name2=f"bh_f{k}_motor", data=_poly(0.0, bh.DISTAL_RATIO))
     # TorqueSwitch: a slip clutch between the motor and the proximal link.
-    clutch = spec.add_tendon(name=f"bh_f{k}_torqueswitch", frictionloss=bh.BREAKAWAY_NM)
+    clutch = spec.add_tendon(name=f"bh_f{k}_torqueswitch", frictionloss=breakaway_nm)
     clutch.wrap_joint(f"bh_f{k}_motor", 1.0)
     clutch.wrap_joint(f"bh_j{k}2", -1.0)
     # Stiff friction so that a held clutch creeps by well under a degree a second.
@@ -141,9 +141,12 @@ def _add_finger(spec, palm, k: int) -> None:
     clutch.solimp_friction = [0.99, 0.999, 0.001, 0.5, 2.0]
 
 
-def add_barrett_hand(spec: mujoco.MjSpec, friction: float = 1.0, push_limit_n: float = bh.WRIST_PUSH_LIMIT_N) -> None:
+def add_barrett_hand(spec: mujoco.MjSpec, friction: float = 1.0, push_limit_n: float = bh.WRIST_PUSH_LIMIT_N,
+                     finger_stall_nm: float = bh.FINGER_STALL_NM, breakaway_nm: float = bh.BREAKAWAY_NM) -> None:
     """Adds the wrist carriage and the hand, palm facing down, to `spec`; `friction`: its links' sliding
-    friction (1.0, MuJoCo's default); `push_limit_n`: the most the arm pushes down, beyond the hand's weight."""
+    friction (1.0, MuJoCo's default); `push_limit_n`: the most the arm pushes down, beyond the hand's weight;
+    `finger_stall_nm` and `breakaway_nm`: each finger motor's stall torque and its TorqueSwitch's breakaway
+    torque, proximal-equivalent."""
     wrist = spec.worldbody.add_body(name="bh_wrist", pos=[0, 0, 0], gravcomp=1.0)
     _add_inertia_only(wrist, mass_kg=1.0, radius_m=0.05)  # the arm's last link, as the servos feel it
     for name, axis in zip(bh.WRIST_JOINTS[:3], np.eye(3)):
@@ -169,7 +172,7 @@ def add_barrett_hand(spec: mujoco.MjSpec, friction: float = 1.0, push_limit_n: f
                       [0, 0, 1])
     palm.add_site(name="bh_palm_center", pos=[0, 0, palm_top_m], size=[0.003])
     for k in bh.FINGERS:
-        _add_finger(spec, palm, k)
+        _add_finger(spec, palm, k, finger_stall_nm, breakaway_nm)
 
     spec.add_equality(name="bh_spread_coupling", type=mujoco.mjtEq.mjEQ_JOINT, name1="bh_j21", name2="bh_j11",
                       data=_poly(0.0, 1.0))

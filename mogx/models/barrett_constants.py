@@ -9,7 +9,9 @@ kilograms. Sources:
 - [BH-MAN]  Barrett manual: spread 0-180 deg, proximal 0-140 deg, distal follows the
             proximal at 1/3 until the TorqueSwitch breaks away.
 - [BH-WIKI] Barrett wiki: motor to proximal 125:1, motor to distal 375:1; one finger
-            about 179 g, base about 370-390 g; 2 kg active load per finger.
+            about 179 g, base about 370-390 g; 2 kg active load per finger; the distal
+            strain gauge's range +-1 N m, "2 kg at finger tip is about 20 N @ 5 cm"
+            (support.barrett.com/wiki/Hand/280/SystemComponentList).
 - [ROS]     barrett_hand_description bh282.urdf.xacro: distal 0-0.84 rad, spread 0-pi.
 - [GRASPIT] GraspIt! Barrett.xml: distal = proximal / 3 + 40 deg offset.
 """
@@ -48,15 +50,16 @@ DISTAL_HALF_THICK_M = 0.008
 PALM_HALF_SIZE_M = (0.045, 0.060, 0.034)  # palm box around the knuckles
 
 # --- drive. Torques are the motor's, in proximal-equivalent N m (the distal joint gets 3x
-# through its 375:1 gear). The Barrett wiki quotes a 2 kg active load per finger. The values
-# here were chosen by measurement (docs/rollout.md): with 0.33 / 0.22 N m (a 20 N tip force
-# through the distal gear) the fingers could not close through a pile (11 % two-object grasps
-# on large spheres); 0.6 / 0.4 N m gave 25 %. They give 5 N at the tip of a straight finger
-# through the proximal link, and up to 36 N at the distal tip: above the 2 kg figure.
-FINGER_STALL_NM = 0.6
-# TorqueSwitch breakaway torque at the proximal joint: above the 0.1 N m that lifts the finger
-# against gravity, below the stall torque so that the distal goes on closing.
-BREAKAWAY_NM = 0.4
+# through its 375:1 effective gear). Two published figures set them [BH-WIKI]: a 2 kg active
+# load per finger, and the distal strain gauge's range of +-1 N m, "2 kg at the fingertip is
+# about 20 N at 5 cm". So the motor stalls at 2 kg on the tip of a straight finger
+# (19.6 N x 0.109 m, proximal axis to tip with the distal at its 42 deg rest, = 2.14 N m,
+# rounded to 2.2), and the TorqueSwitch breaks away 1/3 N m below the stall, so that a finger whose proximal link
+# has stopped still closes its distal with 3 x 1/3 = 1 N m, the gauge's 2 kg at 5 cm.
+# Until session 6 mogx used 0.6 / 0.4 N m, a quarter of this: 5 N at the tip, too weak for a
+# claw to close through a pile of blocks (docs/rollout.md, "The finger drive").
+FINGER_STALL_NM = 2.2
+BREAKAWAY_NM = FINGER_STALL_NM - 1.0 / 3.0
 SPREAD_STALL_NM = 1.0
 MOTOR_KP_NM_PER_RAD = 6.0  # servo stiffness of the finger motor, proximal-equivalent
 MOTOR_ARMATURE = 2e-4  # reflected rotor inertia, kg m^2 (small: the gear is 125:1)

@@ -24,7 +24,7 @@ BASIC_SHAPES = ("sphere", "hemisphere", "cuboid", "cone", "square_pyramid", "tri
 EVERYDAY_OBJECTS = ("ping_pong_ball", "foam_cube", "ice_cube", "coin", "candy_bar", "strawberry",
                     "bolt", "peanut")
 OBJECT_KINDS = BASIC_SHAPES + EVERYDAY_OBJECTS
-BASIC_SIZES_M = {"small": 0.020, "large": 0.032}
+BASIC_SIZES_M = {"small": 0.025, "large": 0.032}  # docs/models.md says why
 EVERYDAY_SIZE = "real"
 PLASTIC_DENSITY = 900.0
 PLASTIC_FRICTION = 0.7

@@ -37,7 +37,7 @@ class GraspConfig:
     y_range_m: tuple = (-0.03, 0.03)
     yaw_range_rad: tuple = (0.0, 2 * math.pi)
     spread_range_rad: tuple = (0.0, math.pi)
-    preshape_rad: float = 1.2  # finger flexion while approaching: a claw that enters the pile (measured best)
+    preshape_rad: float = 0.9  # finger flexion while approaching: an open claw that blocks can enter (measured best)
     # descent: the palm is aimed this far below the pile's top (the wrist force bounds the push)
     depth_range_m: tuple = (0.05, 0.09)
     descend_speed_m_s: float = 0.15
