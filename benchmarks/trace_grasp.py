@@ -5,7 +5,9 @@
 
 Steps the grasp on one MjData exactly as native does (the same plan, controls and
 substeps), and prints every --every ticks: the wrist's height and target, the
-proximal and distal angles, the motor targets, and how many objects touch the hand.
+proximal and distal angles, the motor targets, how many objects touch the hand and how
+many lie inside the claw (between the palm and the fingertips); at the end, the deepest
+contact on the hand over every physics step.
 At the closing's last tick it lists each object touching the hand: the hand parts it
 touches (evaluate's contact bits: palm, proximal, distal, tip, side, other = backs of
 the links and knuckles) and its place in the palm frame. With --render,
@@ -21,6 +23,7 @@ import numpy as np
 
 from _common import add_scene_args, positive_int
 from mogx.models import barrett_constants as bh
+from mogx.models.barrett import HAND_BIT
 from mogx.models.scene import SceneConfig
 from mogx.rollout.config import GraspConfig
 from mogx.rollout.engine import GraspEngine
@@ -33,6 +36,23 @@ def touching_parts(model, data, layout) -> dict[int, list[str]]:
     contact_parts = hand_contacts(model, data, layout)[0]
     return {int(i): [name for b, name in enumerate(PART_NAMES) if contact_parts[i] >> b & 1]
             for i in np.flatnonzero(contact_parts)}
+
+
+def inside_claw(data, layout, tip_sites) -> int:
+    """Objects whose centre lies inside the claw: between the palm's face and the fingertips'
+    depth, and closer to the palm axis than the farthest fingertip (palm frame)."""
+    palm_rot, palm_pos = data.xmat[layout.palm_body].reshape(3, 3), data.xpos[layout.palm_body]
+    local = lambda points: (points - palm_pos) @ palm_rot
+    objects, tips = local(data.xpos[layout.object_bodies]), local(data.site_xpos[tip_sites])
+    within = np.hypot(objects[:, 0], objects[:, 1]) < np.hypot(tips[:, 0], tips[:, 1]).max()
+    return int((within & (objects[:, 2] > bh.PALM_FACE_BELOW_WRIST_M) & (objects[:, 2] < tips[:, 2].max())).sum())
+
+
+def deepest_hand_contact_m(model, data, hand_geom) -> float:
+    """The deepest penetration (m, >= 0) among the contacts that involve the hand now."""
+    contacts = data.contact[: data.ncon]
+    on_hand = hand_geom[contacts.geom1] | hand_geom[contacts.geom2]
+    return float(max(0.0, -contacts.dist[on_hand].min())) if on_hand.any() else 0.0
 
 
 def main():
@@ -60,17 +80,23 @@ def main():
     data = mujoco.MjData(model)
     data.qpos[:], data.ctrl[:] = engine.initial_state(0, plan, schedule)
     target = np.full((1, 3), grasp.preshape_rad)
+    tip_sites = [model.site(name).id for name in bh.TIP_SITES]
+    hand_geom = model.geom_contype == HAND_BIT
+    deepest_m = 0.0
     key_ticks = {at("t_descend"): "closing_start", at("t_close_end") - 1: "closing_end", at("t_close_end") + 8: "lifting"}
     for tick in range(at("t_end")):
         wrist, spread, target = engine.controls(keys, plan, schedule, np.array([tick]), target)
         data.ctrl[layout.wrist_ctrl], data.ctrl[layout.finger_ctrl] = wrist[0], target[0]
         data.ctrl[layout.spread_ctrl] = spread[0]
-        mujoco.mj_step(model, data, nstep=grasp.substeps)
+        for _ in range(grasp.substeps):  # one step at a time, to find the deepest contact
+            mujoco.mj_step(model, data)
+            deepest_m = max(deepest_m, deepest_hand_contact_m(model, data, hand_geom))
         touching = touching_parts(model, data, layout)
         if tick % args.every == 0 or tick in key_ticks:
             print(f"tick {tick:3d}  wrist z {data.qpos[layout.wrist_qpos[2]]:.3f} (target {wrist[0][2]:.3f})  "
                   f"proximal {np.round(data.qpos[layout.proximal_qpos], 2)}  distal {np.round(data.qpos[layout.distal_qpos], 2)}  "
-                  f"motor targets {np.round(target[0], 2)}  objects touching the hand {len(touching)}")
+                  f"motor targets {np.round(target[0], 2)}  objects touching the hand {len(touching)}, "
+                  f"inside the claw {inside_claw(data, layout, tip_sites)}")
         if tick == at("t_close_end") - 1:
             palm_rot, palm_pos = data.xmat[layout.palm_body].reshape(3, 3), data.xpos[layout.palm_body]
             for obj, parts in sorted(touching.items()):
@@ -85,7 +111,8 @@ def main():
             save_png(render_rgb(model, data, 640, 480, camera), Path(args.render) / f"{key_ticks[tick]}.png")
     mujoco.mj_forward(model, data)
     outcome = evaluate(model, data, layout, grasp, engine.pile_outside[plan["pile"][0]])
-    print(f"held {outcome['held_count']}, thrown {outcome['thrown_count']}")
+    print(f"held {outcome['held_count']}, thrown {outcome['thrown_count']}; "
+          f"the deepest contact on the hand during the grasp: {deepest_m * 1000:.1f} mm")
 
 
 if __name__ == "__main__":

@@ -61,6 +61,8 @@ PALM_HALF_SIZE_M = (0.045, 0.060, 0.034)  # palm box around the knuckles
 FINGER_STALL_NM = 2.2
 BREAKAWAY_NM = FINGER_STALL_NM - 1.0 / 3.0
 SPREAD_STALL_NM = 1.0
+# Contact time constant of the links (s): MuJoCo's default, softer than the objects' 0.004
+HAND_SOLREF_S = 0.02
 MOTOR_KP_NM_PER_RAD = 6.0  # servo stiffness of the finger motor, proximal-equivalent
 MOTOR_ARMATURE = 2e-4  # reflected rotor inertia, kg m^2 (small: the gear is 125:1)
 

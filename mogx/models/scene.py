@@ -72,6 +72,7 @@ class SceneConfig:
     wrist_push_n: float = bh.WRIST_PUSH_LIMIT_N  # the most the arm pushes down into a pile, beyond the hand's weight
     finger_stall_nm: float = bh.FINGER_STALL_NM  # a finger motor's stall torque, proximal-equivalent
     breakaway_nm: float = bh.BREAKAWAY_NM  # the TorqueSwitch's breakaway: the most the proximal link pushes
+    hand_solref_s: float = bh.HAND_SOLREF_S  # contact time constant of the hand's links (s): larger is softer
 
     def __post_init__(self):
         check_size(self.kind, self.size)
@@ -79,7 +80,8 @@ class SceneConfig:
         # (name, lo, hi, may be None); 150 N: a UR5e's default protective stop force
         for name, lo, hi, optional in (("object_friction", 0.0, 3.0, True), ("object_solref_s", 0.001, 0.1, True),
                                        ("hand_friction", 0.0, 3.0, False), ("wrist_push_n", 0.5, 150.0, False),
-                                       ("finger_stall_nm", 0.05, 5.0, False), ("breakaway_nm", 0.0, 5.0, False)):
+                                       ("finger_stall_nm", 0.05, 5.0, False), ("breakaway_nm", 0.0, 5.0, False),
+                                       ("hand_solref_s", 0.001, 0.1, False)):
             value = getattr(self, name)
             if not ((optional and value is None) or (isinstance(value, (int, float)) and lo <= value <= hi)):
                 raise ValueError(f"SceneConfig.{name} must be {'None or ' if optional else ''}in [{lo}, {hi}], "
@@ -148,7 +150,8 @@ def build_spec(config: SceneConfig) -> mujoco.MjSpec:
     spec.worldbody.add_camera(name="side", pos=[0.45, -0.5, 0.5], xyaxes=[0.743, 0.669, 0, -0.329, 0.366, 0.871])
     _add_bin(spec, config.bin)
     add_barrett_hand(spec, friction=config.hand_friction, push_limit_n=config.wrist_push_n,
-                     finger_stall_nm=config.finger_stall_nm, breakaway_nm=config.breakaway_nm)
+                     finger_stall_nm=config.finger_stall_nm, breakaway_nm=config.breakaway_nm,
+                     solref_s=config.hand_solref_s)
     model = config.object()
     for i in range(config.n_objects):
         add_object(spec, model, i, pos=[0, 0, 1 + i], quat=[1, 0, 0, 0], collision=OBJECT_COLLISION)
