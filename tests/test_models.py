@@ -231,18 +231,24 @@ def test_cli_render_and_export(tmp_path):
 
 
 def test_scene_levers_reach_the_compiled_model():
-    """size_m, the frictions, the contact softness and the push limit land where MuJoCo reads them."""
+    """size_m, the frictions, the contact softness, the push limit and the finger drive land where MuJoCo
+    reads them."""
     config = SceneConfig("cuboid", "large", n_objects=3, size_m=0.04, object_friction=0.35, object_solref_s=0.02,
-                         hand_friction=1.5, wrist_push_n=5.0)
+                         hand_friction=1.5, wrist_push_n=5.0, finger_stall_nm=1.0, breakaway_nm=0.7,
+                         hand_solref_s=0.01)
     model = compile_scene(config)
     cube = model.geom("obj_000_g0").id
     np.testing.assert_allclose(model.geom_size[cube], [0.02, 0.02, 0.02])  # a 40 mm cube: half sides 20 mm
     np.testing.assert_allclose(model.body_mass[model.body("obj_000").id], 900.0 * 0.04**3)
     assert model.geom_friction[cube][0] == 0.35 and model.geom_solref[cube][0] == 0.02
     hand = np.flatnonzero(model.geom_contype == 2)
-    assert len(hand) and (model.geom_friction[hand, 0] == 1.5).all()
+    assert len(hand) and (model.geom_friction[hand, 0] == 1.5).all() and (model.geom_solref[hand, 0] == 0.01).all()
     np.testing.assert_allclose(model.actuator_forcerange[model.actuator("bh_wrist_z").id], [-5.0, 25.0])
-    for bad in (dict(size_m=0.2), dict(wrist_push_n=500.0), dict(object_friction=-1.0)):
+    for k in bh.FINGERS:
+        np.testing.assert_allclose(model.actuator_forcerange[model.actuator(f"bh_f{k}").id], [-1.0, 1.0])
+        assert model.tendon_frictionloss[model.tendon(f"bh_f{k}_torqueswitch").id] == 0.7
+    for bad in (dict(size_m=0.2), dict(wrist_push_n=500.0), dict(object_friction=-1.0), dict(finger_stall_nm=0.0),
+                dict(hand_solref_s=1.0)):
         with pytest.raises(ValueError, match=next(iter(bad))):
             SceneConfig("cuboid", "large", **bad)
     with pytest.raises(ValueError, match="basic shapes only"):
