@@ -60,8 +60,9 @@ class Thresholds:
     fully_abducted_from_rad: float = np.deg2rad(150.0)
     # flexion is read as the share of what the finger can still close from the preshape to its 140 deg stop;
     # "large" (a cup's fingers "bending upward") from the share at which the proximal link passes parallel
-    # to the palm and turns upward: 90 deg, (90 - 69) / (140 - 69) = 0.30 of the reach from the default
-    # preshape. The tune half's cups by eye start at 0.39 (docs/types.md)
+    # to the palm and turns upward: 90 deg, (90 - 52) / (140 - 52) = 0.43 of the reach from today's 52 deg
+    # preshape (0.30 from the 69 deg one of the reference set's grasps). The tune half's cups by eye start at
+    # 0.39 of that reach (docs/types.md)
     upward_from_rad: float = np.deg2rad(90.0)
 
     def large_flexion_from(self, preshape_rad: float) -> float:
