@@ -26,11 +26,14 @@ def test_mjx_steps_agree_with_mujoco_c(kind):
     qpos = settled_piles(model, config, [0])[0]
     data = mujoco.MjData(model)
     data.qpos[:], data.ctrl[:] = qpos, model.key_ctrl[0]
+    # a cached pile stores positions only: 0.2 s in C lets its objects come to rest on their
+    # contacts again (a torus leaning on one capsule of its ring would otherwise still be tipping)
+    mujoco.mj_step(model, data, nstep=100)
     # close the fingers so that the hand's drive is part of the comparison
     for k in (1, 2, 3):
         data.actuator(f"bh_f{k}").ctrl = 1.0
     mx = mjx.put_model(model)
-    dx = mjx.make_data(model).replace(qpos=jp.asarray(data.qpos), ctrl=jp.asarray(data.ctrl))
+    dx = mjx.make_data(model).replace(qpos=jp.asarray(data.qpos), qvel=jp.asarray(data.qvel), ctrl=jp.asarray(data.ctrl))
     step = jax.jit(mjx.step)
     for _ in range(8):
         dx = step(mx, dx)
