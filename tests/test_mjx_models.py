@@ -42,3 +42,27 @@ def test_mjx_steps_agree_with_mujoco_c(kind):
     assert np.isfinite(mjx_qpos).all() and np.isfinite(np.asarray(dx.qvel)).all()
     # float32 MJX against float64 C: positions within 2 mm, quaternion components within 2e-3
     np.testing.assert_allclose(mjx_qpos, data.qpos, atol=2e-3)
+
+
+def test_mjx_agrees_with_mujoco_c_on_the_finger_drive():
+    """The hand alone, F3 blocked by a post (tests/test_models.py): 1 s of closing at the full drive.
+    The free fingers follow C's to float32 precision; the blocked finger, pressing the post through
+    the TorqueSwitch's slip clutch at 2.2 N m, parts from C's by up to 0.03 rad (measured)."""
+    from test_models import _blocked_hand
+
+    model = _blocked_hand()
+    data = mujoco.MjData(model)
+    for k in (1, 2, 3):
+        data.actuator(f"bh_f{k}").ctrl = 2.4
+    mx = mjx.put_model(model)
+    dx = mjx.make_data(model).replace(qpos=jp.asarray(data.qpos), ctrl=jp.asarray(data.ctrl))
+    tenth = jax.jit(lambda d: jax.lax.fori_loop(0, 50, lambda _, d: mjx.step(mx, d), d))
+    adr = lambda name: model.joint(name).qposadr[0]
+    free, blocked = [adr(n) for n in ("bh_j12", "bh_j13", "bh_j22", "bh_j23")], [adr(n) for n in ("bh_j32", "bh_j33")]
+    for _ in range(10):
+        dx = tenth(dx)
+        mujoco.mj_step(model, data, nstep=50)
+        mjx_qpos = np.asarray(dx.qpos)
+        np.testing.assert_allclose(mjx_qpos[free], data.qpos[free], atol=0.005)
+        np.testing.assert_allclose(mjx_qpos[blocked], data.qpos[blocked], atol=0.05)
+    assert data.qpos[blocked[0]] < 1.0  # the post held the proximal link in both

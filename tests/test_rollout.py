@@ -88,8 +88,8 @@ def test_native_outcomes_do_not_depend_on_batch(engine):
 def test_early_end_changes_no_outcome():
     """Ending a grasp once nothing can be held saves ticks of empty grasps only: the same ids
     run to their t_end give the same held sets and thrown counts, and holding grasps run in full.
-    (The default routine on 50 large spheres: grasps 0-7 hold 0 to 3.)"""
-    scene, ids = SceneConfig("sphere", "large"), np.arange(8)
+    (The default routine on 50 large cubes: grasps 0-7 hold 0 to 2.)"""
+    scene, ids = SceneConfig("cuboid", "large"), np.arange(8)
     early = GraspEngine(scene, GraspConfig(), seed=0, backend="native", batch_size=8).run(ids)
     full = GraspEngine(scene, GraspConfig(early_end=False), seed=0, backend="native", batch_size=8).run(ids)
     for field in ("held_mask", "held_count", "thrown_count"):
@@ -237,11 +237,13 @@ def tiny_native_rows():
     return GraspEngine(TINY_SCENE, TINY, seed=1, backend="native", batch_size=4).run(np.arange(4))
 
 
-@pytest.mark.parametrize("backend,median_rad", [("mjx", 0.01), ("mjx-warp", 0.002)])
+@pytest.mark.parametrize("backend,median_rad", [("mjx", 0.025), ("mjx-warp", 0.002)])
 def test_mjx_gives_identical_controls_and_close_outcomes(tiny_native_rows, backend, median_rad):
     """Same grasps, two physics engines (float32 MJX, float64 C). MJX-Warp runs MuJoCo's own
-    algorithms with dynamic contacts, so it is held closer to C (measured median 0.0005 rad,
-    MJX-JAX 0.008)."""
+    algorithms with dynamic contacts, so it is held closer to C (measured median 0.0005 rad).
+    MJX-JAX: median 0.017 rad on the finger drive of session 6 (0.008 on the old, a quarter as
+    strong): a finger pressing an object at 2.2 N m through the TorqueSwitch's slip clutch parts
+    from C's by up to 0.03 rad in 1 s, against 0.01 at 0.6 N m (docs/rollout.md, "MJX")."""
     a = tiny_native_rows
     b = GraspEngine(TINY_SCENE, TINY, seed=1, backend=backend, batch_size=4).run(np.arange(4))
     for field in ("x_m", "y_m", "yaw_rad", "spread_rad", "depth_m", "pile", "stop_tick", "t_end",
