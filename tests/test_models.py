@@ -253,3 +253,21 @@ def test_scene_levers_reach_the_compiled_model():
             SceneConfig("cuboid", "large", **bad)
     with pytest.raises(ValueError, match="basic shapes only"):
         SceneConfig("coin", "real", size_m=0.03)
+
+
+def test_small_shapes_get_a_bin_scaled_with_them():
+    """50 objects pile about as deep for either size: the small shapes' bin is scaled with them, and an
+    explicit bin replaces it."""
+    ratio = SceneConfig("cuboid", "small").bin.inner_m / SceneConfig("cuboid", "large").bin.inner_m
+    assert ratio == pytest.approx(0.025 / 0.032, abs=0.05)
+    assert SceneConfig("coin", "real").bin == BinConfig()
+    assert SceneConfig("cuboid", "small", bin=BinConfig()).bin == BinConfig()
+
+    def top_m(config):  # the highest object centre of a settled pile
+        model = compile_scene(config)
+        return settle(model, config, seed=1)[0][object_qpos_slice(model)].reshape(-1, 7)[:, 2].max()
+
+    large_top = top_m(SceneConfig("cuboid", "large"))
+    # measured: 0.057 m in the small bin, 0.045 m in the large one, 0.070 m for the large cubes
+    assert abs(top_m(SceneConfig("cuboid", "small")) - large_top) < 0.015
+    assert abs(top_m(SceneConfig("cuboid", "small", bin=BinConfig())) - large_top) > 0.02

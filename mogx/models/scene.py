@@ -56,13 +56,25 @@ class BinConfig:
         return self.wall_height_m - (self.inner_m - self.flat_m) / 2 * np.tan(np.deg2rad(self.slope_deg))
 
 
+# The bin of each size. 50 small objects (25 mm) in the 0.32 m bin pile only 5 cm deep, half
+# the claw's 10 cm, so the claw stands on the bin floor with its palm above the pile; a bin
+# scaled with them (0.26 m: 0.81 of 0.32 m, as 25 mm is 0.78 of 32 mm) piles them about as deep
+# as 50 large ones (docs/rollout.md, "A bin for the small sizes").
+SMALL_BIN = BinConfig(inner_m=0.26, flat_m=0.08)
+
+
+def size_bin(size: str) -> BinConfig:
+    """The default bin for objects of `size`: scaled down for the small basic shapes."""
+    return SMALL_BIN if size == "small" else BinConfig()
+
+
 @dataclasses.dataclass(frozen=True)
 class SceneConfig:
     """What a scene is made of: which objects, how many, in which bin."""
     kind: str = "sphere"
     size: str = "large"
     n_objects: int = 50  # the brief's fullest bin: a deeper pile holds more in the hand (measured)
-    bin: BinConfig = BinConfig()
+    bin: BinConfig | None = None  # None: the size's own (size_bin)
     timestep_s: float = 0.002
     # material and size levers (None: the kind's own, mogx/models/objects.py)
     size_m: float | None = None  # a basic shape's characteristic length instead of its size's
@@ -76,6 +88,8 @@ class SceneConfig:
 
     def __post_init__(self):
         check_size(self.kind, self.size)
+        if self.bin is None:
+            object.__setattr__(self, "bin", size_bin(self.size))  # frozen: resolved once, here
         self.object()  # checks size_m against the kind
         # (name, lo, hi, may be None); 150 N: a UR5e's default protective stop force
         for name, lo, hi, optional in (("object_friction", 0.0, 3.0, True), ("object_solref_s", 0.001, 0.1, True),
