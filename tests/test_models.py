@@ -1,5 +1,6 @@
 """The hand against its published kinematics, and bin scenes in MuJoCo C."""
 
+import dataclasses
 import subprocess
 import sys
 
@@ -153,7 +154,7 @@ def test_pile_settles_inside_the_bin(kind, size):
     qpos, settle_time_s = settle(model, config, seed=1)
     assert settle_time_s is not None and settle_time_s <= 2.0  # None: still moving when settling gave up
     assert np.isfinite(qpos).all()
-    assert objects_in_bin(model, qpos, config.bin).all()
+    assert objects_in_bin(model, qpos, config.bin_config).all()
     hull_sizes = [model.mesh_vertnum[i] for i in range(model.nmesh)]
     assert all(n <= 32 for n in hull_sizes)
     assert abs(model.body_mass[model.body("obj_000").id] - object_model(kind, size).mass_kg) < 1e-9
@@ -253,15 +254,20 @@ def test_scene_levers_reach_the_compiled_model():
             SceneConfig("cuboid", "large", **bad)
     with pytest.raises(ValueError, match="basic shapes only"):
         SceneConfig("coin", "real", size_m=0.03)
+    # a stall below the default breakaway alone would lock the TorqueSwitch
+    with pytest.raises(ValueError, match=r"breakaway_nm \(1\.8\d*\) must be at most finger_stall_nm \(0\.6\)"):
+        SceneConfig("cuboid", "large", finger_stall_nm=0.6)
 
 
 def test_small_shapes_get_a_bin_scaled_with_them():
     """50 objects pile about as deep for either size: the small shapes' bin is scaled with them, and an
     explicit bin replaces it."""
-    ratio = SceneConfig("cuboid", "small").bin.inner_m / SceneConfig("cuboid", "large").bin.inner_m
+    ratio = SceneConfig("cuboid", "small").bin_config.inner_m / SceneConfig("cuboid", "large").bin_config.inner_m
     assert ratio == pytest.approx(0.025 / 0.032, abs=0.05)
-    assert SceneConfig("coin", "real").bin == BinConfig()
-    assert SceneConfig("cuboid", "small", bin=BinConfig()).bin == BinConfig()
+    assert SceneConfig("coin", "real").bin_config == BinConfig()
+    assert SceneConfig("cuboid", "small", bin=BinConfig()).bin_config == BinConfig()
+    # the size's bin follows the size: a small scene replaced with the large size gets the large bin
+    assert dataclasses.replace(SceneConfig("cuboid", "small"), size="large").bin_config == BinConfig()
 
     def top_m(config):  # the highest object centre of a settled pile
         model = compile_scene(config)

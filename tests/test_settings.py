@@ -54,13 +54,16 @@ def test_an_out_of_range_value_is_refused_by_its_config():
 
 
 def test_every_name_is_a_valid_setting():
-    defaults = {**dataclasses.asdict(GraspConfig()), **dataclasses.asdict(SceneConfig())}
+    defaults = {**dataclasses.asdict(GraspConfig()), **dataclasses.asdict(SceneConfig()),
+                "bin": dataclasses.asdict(SceneConfig().bin_config)}
+    # a bin.FIELD setting makes the bin explicit: compare the bin the scene uses
+    with_bin = lambda configs: (configs[0], dataclasses.replace(configs[1], bin=configs[1].bin_config))
     for name in setting_names():
         field = name.removeprefix("bin.")
         value = defaults["bin"][field] if name.startswith("bin.") else defaults[name]
         text = "none" if value is None else ",".join(map(str, value)) if isinstance(value, tuple) else str(value)
-        assert apply_settings(GraspConfig(), SceneConfig(), parse_settings([f"{name}={text}"])) == \
-            apply_settings(GraspConfig(), SceneConfig(), {})
+        assert with_bin(apply_settings(GraspConfig(), SceneConfig(), parse_settings([f"{name}={text}"]))) == \
+            with_bin(apply_settings(GraspConfig(), SceneConfig(), {}))
 
 
 # --- the approach levers -----------------------------------------------------------------------
@@ -100,3 +103,12 @@ def test_wiggle_circles_the_wrist_target_without_a_jump():
     lifting = slice(int(schedule.t_close_end), None)
     np.testing.assert_array_equal(wrist[lifting], plain[lifting])  # the lift goes straight up
     assert np.abs(wrist[: int(schedule.t_close_end), :2] - plain[: int(schedule.t_close_end), :2]).max() > 0.009
+
+
+def test_a_bin_setting_changes_the_sizes_own_bin():
+    from mogx.models.scene import size_bin
+
+    _, small = apply_settings(GraspConfig(), SceneConfig("cuboid", "small"), parse_settings(["bin.wall_height_m=0.12"]))
+    assert small.bin_config == dataclasses.replace(size_bin("small"), wall_height_m=0.12) != size_bin("large")
+    _, plain = apply_settings(GraspConfig(), SceneConfig("cuboid", "small"), {})
+    assert plain.bin is None and plain.bin_config == size_bin("small")

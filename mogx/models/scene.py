@@ -74,7 +74,7 @@ class SceneConfig:
     kind: str = "sphere"
     size: str = "large"
     n_objects: int = 50  # the brief's fullest bin: a deeper pile holds more in the hand (measured)
-    bin: BinConfig | None = None  # None: the size's own (size_bin)
+    bin: BinConfig | None = None  # None: the size's own (size_bin); read it as bin_config
     timestep_s: float = 0.002
     # material and size levers (None: the kind's own, mogx/models/objects.py)
     size_m: float | None = None  # a basic shape's characteristic length instead of its size's
@@ -88,8 +88,6 @@ class SceneConfig:
 
     def __post_init__(self):
         check_size(self.kind, self.size)
-        if self.bin is None:
-            object.__setattr__(self, "bin", size_bin(self.size))  # frozen: resolved once, here
         self.object()  # checks size_m against the kind
         # (name, lo, hi, may be None); 150 N: a UR5e's default protective stop force
         for name, lo, hi, optional in (("object_friction", 0.0, 3.0, True), ("object_solref_s", 0.001, 0.1, True),
@@ -100,11 +98,21 @@ class SceneConfig:
             if not ((optional and value is None) or (isinstance(value, (int, float)) and lo <= value <= hi)):
                 raise ValueError(f"SceneConfig.{name} must be {'None or ' if optional else ''}in [{lo}, {hi}], "
                                  f"got {value!r}")
+        if self.breakaway_nm > self.finger_stall_nm:  # the clutch could never slip: no TorqueSwitch
+            raise ValueError(f"SceneConfig.breakaway_nm ({self.breakaway_nm:.4g}) must be at most finger_stall_nm "
+                             f"({self.finger_stall_nm}), so that a stopped proximal link lets the distal close; "
+                             f"set both (the defaults: {bh.FINGER_STALL_NM} and {bh.BREAKAWAY_NM:.4g} N m)")
         lo, hi = N_OBJECTS_RANGE
         if not (isinstance(self.n_objects, (int, np.integer)) and lo <= self.n_objects <= hi):
             raise ValueError(f"n_objects must be an integer in [{lo}, {hi}], got {self.n_objects!r}")
         if not (np.isfinite(self.timestep_s) and 0 < self.timestep_s <= 0.01):
             raise ValueError(f"timestep_s must be in (0, 0.01] s, got {self.timestep_s!r}")
+
+    @property
+    def bin_config(self) -> BinConfig:
+        """The bin of this scene: `bin`, or the size's own. Read, not stored, so that a scene
+        replaced with another size gets that size's bin."""
+        return size_bin(self.size) if self.bin is None else self.bin
 
     def object(self) -> ObjectModel:
         """The object of this scene, with its material levers applied."""
@@ -162,7 +170,7 @@ def build_spec(config: SceneConfig) -> mujoco.MjSpec:
     spec.stat.extent, spec.stat.center, spec.stat.meansize = 0.8, [0, 0, 0.2], 0.02
     spec.worldbody.add_light(pos=[0, -0.3, 1.2], dir=[0, 0.25, -1], diffuse=[0.8, 0.8, 0.8])
     spec.worldbody.add_camera(name="side", pos=[0.45, -0.5, 0.5], xyaxes=[0.743, 0.669, 0, -0.329, 0.366, 0.871])
-    _add_bin(spec, config.bin)
+    _add_bin(spec, config.bin_config)
     add_barrett_hand(spec, friction=config.hand_friction, push_limit_n=config.wrist_push_n,
                      finger_stall_nm=config.finger_stall_nm, breakaway_nm=config.breakaway_nm,
                      solref_s=config.hand_solref_s)
@@ -203,7 +211,7 @@ def drop_poses(config: SceneConfig, seed: int) -> np.ndarray:
     rng = np.random.default_rng(seed)
     radius = config.object().radius_m
     cell = 2.05 * radius
-    per_row = max(1, int((config.bin.inner_m - 0.004) // cell))
+    per_row = max(1, int((config.bin_config.inner_m - 0.004) // cell))
     per_layer = per_row * per_row
     order = rng.permutation(per_layer * (config.n_objects // per_layer + 1))[: config.n_objects]
     poses = np.zeros((config.n_objects, 7))

@@ -62,8 +62,8 @@ class SceneLayout:
             tactile_adr=np.array(tactile),
             strain_adr=np.array([[sensor(n) + i for i in range(3)] for n in bh.STRAIN_SENSORS]),
             palm_body=model.body(bh.PALM_BODY).id,
-            rim_z=config.bin.wall_height_m,
-            bin_half_inner_m=config.bin.inner_m / 2,
+            rim_z=config.bin_config.wall_height_m,
+            bin_half_inner_m=config.bin_config.inner_m / 2,
             tip_below_wrist_m=0.0,
         )
         if (model.geom_type[layout.hand_geoms] != mujoco.mjtGeom.mjGEOM_BOX).any():

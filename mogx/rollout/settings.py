@@ -94,6 +94,7 @@ def apply_settings(grasp: GraspConfig, scene: SceneConfig, settings: dict) -> tu
         cls, field = _where(name)
         changes[cls][field] = tuple(value) if isinstance(value, list) else value
     grasp = dataclasses.replace(grasp, **changes[GraspConfig])
-    scene = dataclasses.replace(scene, bin=dataclasses.replace(scene.bin, **changes[BinConfig]),
-                                **changes[SceneConfig], timestep_s=grasp.timestep_s)
+    if changes[BinConfig]:  # on top of the scene's bin, the size's own unless one was given
+        changes[SceneConfig]["bin"] = dataclasses.replace(scene.bin_config, **changes[BinConfig])
+    scene = dataclasses.replace(scene, **changes[SceneConfig], timestep_s=grasp.timestep_s)
     return grasp, scene
