@@ -48,7 +48,7 @@ def inside_claw(data, layout, tip_sites) -> int:
     return int((within & (objects[:, 2] > bh.PALM_FACE_BELOW_WRIST_M) & (objects[:, 2] < tips[:, 2].max())).sum())
 
 
-def deepest_hand_contact_m(model, data, hand_geom) -> float:
+def deepest_hand_contact_m(data, hand_geom) -> float:
     """The deepest penetration (m, >= 0) among the contacts that involve the hand now."""
     contacts = data.contact[: data.ncon]
     on_hand = hand_geom[contacts.geom1] | hand_geom[contacts.geom2]
@@ -90,7 +90,7 @@ def main():
         data.ctrl[layout.spread_ctrl] = spread[0]
         for _ in range(grasp.substeps):  # one step at a time, to find the deepest contact
             mujoco.mj_step(model, data)
-            deepest_m = max(deepest_m, deepest_hand_contact_m(model, data, hand_geom))
+            deepest_m = max(deepest_m, deepest_hand_contact_m(data, hand_geom))
         touching = touching_parts(model, data, layout)
         if tick % args.every == 0 or tick in key_ticks:
             print(f"tick {tick:3d}  wrist z {data.qpos[layout.wrist_qpos[2]]:.3f} (target {wrist[0][2]:.3f})  "
