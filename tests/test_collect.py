@@ -182,6 +182,21 @@ def test_resuming_on_another_backend_is_refused(reference, tmp_path):
     store.prepare_dir(copy, run, overwrite=False, backend="native")  # the same backend resumes
 
 
+def test_resuming_after_a_change_of_the_scene_defaults_is_refused(reference, tmp_path, monkeypatch):
+    """The same command line, but mogx's large spheres became 40 mm: the rows would not be one data set."""
+    import shutil
+
+    from mogx.models import objects
+
+    copy = tmp_path / "copy"
+    shutil.copytree(reference, copy, symlinks=True)
+    run = command._run_config(command._parser().parse_args([*TINY, "--attempts", "12", "--batch", "4"]))
+    store.prepare_dir(copy, run, overwrite=False, backend="native")  # unchanged: it resumes
+    monkeypatch.setitem(objects.BASIC_SIZES_M, "large", 0.04)
+    with pytest.raises(errors.UsageError, match="differs in: scenes"):
+        store.prepare_dir(copy, run, overwrite=False, backend="native")
+
+
 def test_unwritable_out_exits_2(tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("not a directory")

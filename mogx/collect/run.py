@@ -34,7 +34,10 @@ class RunConfig:
         d["grasp"] = json.loads(self.grasp.to_json())
         d["settings"] = json.loads(json.dumps(self.settings))  # tuples as lists, as read back
         if not self.settings:
-            del d["settings"]  # so that a run without settings keeps the digest it had before --set
+            del d["settings"]
+        # Each stream's scene as it resolves today (its bin, its object's geometry and material),
+        # so that a resume after a change of mogx's scene defaults is refused like a changed --set.
+        d["scenes"] = {f"{kind}_{size}": resolved_scene(stream_configs(d, kind, size)[1]) for kind, size in self.streams}
         return d
 
     def digest(self) -> str:
@@ -42,6 +45,19 @@ class RunConfig:
 
     def stream_configs(self, kind: str, size: str) -> tuple[GraspConfig, SceneConfig]:
         return stream_configs(self.as_json(), kind, size)
+
+
+def _rounded(vertices):  # to 1 nm: a mesh's trigonometry may differ in its last bits between machines
+    return vertices.round(9).tolist()
+
+
+def resolved_scene(scene: SceneConfig) -> dict:
+    """A scene config with every default it reads filled in, as plain JSON."""
+    scene_fields = dataclasses.asdict(dataclasses.replace(scene, bin=scene.bin_config))
+    obj = dataclasses.asdict(scene.object())
+    parts = json.dumps(obj.pop("parts"), default=lambda x: _rounded(x) if hasattr(x, "round") else int(x))
+    obj["parts_sha256"] = hashlib.sha256(parts.encode()).hexdigest()[:16]  # its geoms, meshes included
+    return json.loads(json.dumps({**scene_fields, "object": obj}))
 
 
 def stream_configs(config: dict, kind: str, size: str) -> tuple[GraspConfig, SceneConfig]:
