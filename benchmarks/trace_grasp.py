@@ -7,7 +7,7 @@ Steps the grasp on one MjData exactly as native does (the same plan, controls an
 substeps), and prints every --every ticks: the wrist's height and target, the
 proximal and distal angles, the motor targets, how many objects touch the hand and how
 many lie inside the claw (between the palm and the fingertips); at the end, the deepest
-contact on the hand over every physics step.
+contact on the hand over every physics step, and the ticks the hand touched the bin's walls.
 At the closing's last tick it lists each object touching the hand: the hand parts it
 touches (evaluate's contact bits: palm, proximal, distal, tip, side, other = backs of
 the links and knuckles) and its place in the palm frame. With --render,
@@ -55,6 +55,13 @@ def deepest_hand_contact_m(data, hand_geom) -> float:
     return float(max(0.0, -contacts.dist[on_hand].min())) if on_hand.any() else 0.0
 
 
+def touches_walls(data, hand_geom, wall_geom) -> bool:
+    """Whether a hand geom touches a wall of the bin now."""
+    contacts = data.contact[: data.ncon]
+    return bool(((hand_geom[contacts.geom1] & wall_geom[contacts.geom2]) |
+                 (hand_geom[contacts.geom2] & wall_geom[contacts.geom1])).any())
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     add_scene_args(parser)
@@ -82,7 +89,8 @@ def main():
     target = np.full((1, 3), grasp.preshape_rad)
     tip_sites = [model.site(name).id for name in bh.TIP_SITES]
     hand_geom = model.geom_contype == HAND_BIT
-    deepest_m = 0.0
+    wall_geom = np.array([model.geom(g).name.startswith("bin_wall") for g in range(model.ngeom)])
+    deepest_m, wall_ticks = 0.0, 0
     key_ticks = {at("t_descend"): "closing_start", at("t_close_end") - 1: "closing_end", at("t_close_end") + 8: "lifting"}
     for tick in range(at("t_end")):
         wrist, spread, target = engine.controls(keys, plan, schedule, np.array([tick]), target)
@@ -91,6 +99,7 @@ def main():
         for _ in range(grasp.substeps):  # one step at a time, to find the deepest contact
             mujoco.mj_step(model, data)
             deepest_m = max(deepest_m, deepest_hand_contact_m(data, hand_geom))
+        wall_ticks += touches_walls(data, hand_geom, wall_geom)
         touching = touching_parts(model, data, layout)
         if tick % args.every == 0 or tick in key_ticks:
             print(f"tick {tick:3d}  wrist z {data.qpos[layout.wrist_qpos[2]]:.3f} (target {wrist[0][2]:.3f})  "
@@ -112,7 +121,8 @@ def main():
     mujoco.mj_forward(model, data)
     outcome = evaluate(model, data, layout, grasp, engine.pile_outside[plan["pile"][0]])
     print(f"held {outcome['held_count']}, thrown {outcome['thrown_count']}; "
-          f"the deepest contact on the hand during the grasp: {deepest_m * 1000:.1f} mm")
+          f"the deepest contact on the hand during the grasp: {deepest_m * 1000:.1f} mm; "
+          f"the hand touched the bin's walls at the end of {wall_ticks} of {at('t_end')} ticks")
 
 
 if __name__ == "__main__":

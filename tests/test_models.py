@@ -265,6 +265,7 @@ def test_small_shapes_get_a_bin_scaled_with_them():
     ratio = SceneConfig("cuboid", "small").bin_config.inner_m / SceneConfig("cuboid", "large").bin_config.inner_m
     assert ratio == pytest.approx(0.025 / 0.032, abs=0.05)
     assert SceneConfig("coin", "real").bin_config == BinConfig()
+    assert SceneConfig("bolt", "real").bin_config == SceneConfig("cuboid", "small").bin_config  # KIND_BINS
     assert SceneConfig("cuboid", "small", bin=BinConfig()).bin_config == BinConfig()
     # the size's bin follows the size: a small scene replaced with the large size gets the large bin
     assert dataclasses.replace(SceneConfig("cuboid", "small"), size="large").bin_config == BinConfig()
@@ -277,3 +278,32 @@ def test_small_shapes_get_a_bin_scaled_with_them():
     # measured: 0.057 m in the small bin, 0.045 m in the large one, 0.070 m for the large cubes
     assert abs(top_m(SceneConfig("cuboid", "small")) - large_top) < 0.015
     assert abs(top_m(SceneConfig("cuboid", "small", bin=BinConfig())) - large_top) > 0.02
+
+
+def test_the_large_bin_clears_the_open_claw():
+    """The open claw at the preshape, tips down on the floor, at the approach's widest wrist
+    offsets, every yaw and spread: no box of the hand below the rim reaches the inner walls."""
+    from mogx.rollout.config import GraspConfig
+    from mogx.rollout.scene_state import SceneLayout, set_hand_pose
+
+    config = GraspConfig()
+    reach = max(abs(v) for v in (*config.x_range_m, *config.y_range_m))
+    scene = SceneConfig("cuboid", "large", 1)
+    model = compile_scene(scene)
+    layout = SceneLayout.of(model, scene, config.preshape_rad)
+    data = mujoco.MjData(model)
+    signs = np.array(np.meshgrid([-1, 1], [-1, 1], [-1, 1])).reshape(3, -1).T
+    widest = 0.0
+    for spread in np.linspace(0, np.pi, 7):
+        for yaw in np.linspace(0, np.pi / 2, 5):
+            qpos = model.qpos0.copy()
+            set_hand_pose(layout, qpos, reach, reach, layout.tip_below_wrist_m, yaw, spread, config.preshape_rad)
+            data.qpos[:] = qpos
+            mujoco.mj_kinematics(model, data)
+            for g in layout.hand_geoms:
+                corners = data.geom_xpos[g] + (signs * model.geom_size[g]) @ data.geom_xmat[g].reshape(3, 3).T
+                below_rim = corners[corners[:, 2] < scene.bin_config.wall_height_m]
+                if len(below_rim):
+                    widest = max(widest, np.abs(below_rim[:, :2]).max())
+    # measured: 0.156 m, at a spread of pi/2 (the finger joints 0.126 m out) and the widest offset
+    assert 0.12 < widest < scene.bin_config.inner_m / 2

@@ -106,9 +106,9 @@ def test_wiggle_circles_the_wrist_target_without_a_jump():
 
 
 def test_a_bin_setting_changes_the_sizes_own_bin():
-    from mogx.models.scene import size_bin
+    from mogx.models.scene import default_bin
 
     _, small = apply_settings(GraspConfig(), SceneConfig("cuboid", "small"), parse_settings(["bin.wall_height_m=0.12"]))
-    assert small.bin_config == dataclasses.replace(size_bin("small"), wall_height_m=0.12) != size_bin("large")
+    assert small.bin_config == dataclasses.replace(default_bin("cuboid", "small"), wall_height_m=0.12) != default_bin("cuboid", "large")
     _, plain = apply_settings(GraspConfig(), SceneConfig("cuboid", "small"), {})
-    assert plain.bin is None and plain.bin_config == size_bin("small")
+    assert plain.bin is None and plain.bin_config == default_bin("cuboid", "small")

@@ -31,7 +31,9 @@ SETTLE_SPEED_M_S = 0.02  # a pile is settled when no object moves faster than th
 class BinConfig:
     """A square bin on the floor whose floor slopes down to a flat centre, like a bowl,
     so that a few dozen objects gather into a pile instead of one sparse layer.
-    Lengths in metres; the open hand (about 0.29 m across) fits inside."""
+    Lengths in metres. The open claw at the preshape (its finger joints up to 0.10-0.13 m from
+    the palm axis, by spread) clears the default 0.32 m bin's walls at any wrist offset of the
+    approach (tested); in smaller bins some grasps touch the walls (docs/rollout.md)."""
     inner_m: float = 0.32
     wall_height_m: float = 0.09
     wall_thickness_m: float = 0.01
@@ -61,11 +63,18 @@ class BinConfig:
 # scaled with them (0.26 m: 0.81 of 0.32 m, as 25 mm is 0.78 of 32 mm) piles them about as deep
 # as 50 large ones (docs/rollout.md, "A bin for the small sizes").
 SMALL_BIN = BinConfig(inner_m=0.26, flat_m=0.08)
+# Kinds and sizes whose bin is not their size's, each measured on the same grasp ids
+# (docs/rollout.md, "Bins per kind", gives the table and the command).
+KIND_BINS = {
+    # 50 bolts (21 g, an 8 mm shank) spread thin in the large bin: 3.1 % of 32 grasps, 15.6 % in this one
+    ("bolt", "real"): SMALL_BIN,
+}
 
 
-def size_bin(size: str) -> BinConfig:
-    """The default bin for objects of `size`: scaled down for the small basic shapes."""
-    return SMALL_BIN if size == "small" else BinConfig()
+def default_bin(kind: str, size: str) -> BinConfig:
+    """The default bin for objects of `kind` at `size`: KIND_BINS, else the small sizes' bin
+    scaled with them, else the large bin."""
+    return KIND_BINS.get((kind, size), SMALL_BIN if size == "small" else BinConfig())
 
 
 @dataclasses.dataclass(frozen=True)
@@ -74,7 +83,7 @@ class SceneConfig:
     kind: str = "sphere"
     size: str = "large"
     n_objects: int = 50  # the brief's fullest bin: a deeper pile holds more in the hand (measured)
-    bin: BinConfig | None = None  # None: the size's own (size_bin); read it as bin_config
+    bin: BinConfig | None = None  # None: the kind's own (default_bin); read it as bin_config
     timestep_s: float = 0.002
     # material and size levers (None: the kind's own, mogx/models/objects.py)
     size_m: float | None = None  # a basic shape's characteristic length instead of its size's
@@ -110,9 +119,9 @@ class SceneConfig:
 
     @property
     def bin_config(self) -> BinConfig:
-        """The bin of this scene: `bin`, or the size's own. Read, not stored, so that a scene
-        replaced with another size gets that size's bin."""
-        return size_bin(self.size) if self.bin is None else self.bin
+        """The bin of this scene: `bin`, or the kind and size's own. Read, not stored, so that a
+        scene replaced with another kind or size gets that one's bin."""
+        return default_bin(self.kind, self.size) if self.bin is None else self.bin
 
     def object(self) -> ObjectModel:
         """The object of this scene, with its material levers applied."""
