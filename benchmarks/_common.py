@@ -27,6 +27,14 @@ def positive_int(text: str) -> int:
     return value
 
 
+def result_name(text: str) -> str:
+    """argparse type: a results file's name, a plain name that stays inside benchmarks/results."""
+    if not text or Path(text).name != text or text.startswith("."):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a plain file name (letters, digits, _ and -; "
+                                         f"it is written as benchmarks/results/NAME.json)")
+    return text
+
+
 def positive_ints(text: str) -> list[int]:
     """argparse type: comma-separated integers >= 1."""
     return [positive_int(part) for part in text.split(",")]

@@ -17,7 +17,7 @@ import time
 import mujoco
 import numpy as np
 
-from _common import add_scene_args, positive_int, save
+from _common import add_scene_args, positive_int, result_name, save
 from mogx.models.scene import SceneConfig
 from mogx.rollout.config import GraspConfig
 from mogx.rollout.engine import GraspEngine
@@ -68,7 +68,7 @@ def main():
     add_scene_args(parser)
     parser.add_argument("--batch", type=positive_int, default=64)
     parser.add_argument("--levers", default=",".join(LEVERS))
-    parser.add_argument("--name", default="physics_levers", help="results file: benchmarks/results/NAME.json")
+    parser.add_argument("--name", type=result_name, default="physics_levers", help="results file: benchmarks/results/NAME.json")
     parser.add_argument("--repeats", type=positive_int, default=1, help="run the levers this many times, interleaved; "
                         "timings are medians (outcomes are deterministic)")
     args = parser.parse_args()

@@ -10,7 +10,7 @@ and size, and writes benchmarks/results/NAME.json (default success_by_kind) as i
 import argparse
 import sys
 
-from _common import positive_int, save
+from _common import positive_int, result_name, save
 from mogx.models.objects import OBJECT_KINDS, check_kind, sizes_of
 from mogx.models.scene import SceneConfig
 from mogx.rollout.config import GraspConfig
@@ -26,7 +26,7 @@ def main():
     parser.add_argument("--kinds", default=",".join(OBJECT_KINDS))
     parser.add_argument("--batch", type=positive_int, default=48)
     parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE")
-    parser.add_argument("--name", default="success_by_kind", help="results file: benchmarks/results/NAME.json")
+    parser.add_argument("--name", type=result_name, default="success_by_kind", help="results file: benchmarks/results/NAME.json")
     args = parser.parse_args()
     try:
         kinds = args.kinds.split(",")

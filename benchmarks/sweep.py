@@ -16,7 +16,7 @@ import time
 
 import numpy as np
 
-from _common import positive_int, save
+from _common import positive_int, result_name, save
 from mogx.models.objects import check_size
 from mogx.models.scene import SceneConfig
 from mogx.rollout.config import GraspConfig
@@ -63,7 +63,7 @@ def main():
     parser.add_argument("--variant", action="append", default=[], metavar="'NAME=VALUE ...'",
                         help="a row: these settings on top of the base (repeatable)")
     parser.add_argument("--no-base", action="store_true", help="run the variants only")
-    parser.add_argument("--name", default="sweep", help="results file: benchmarks/results/NAME.json")
+    parser.add_argument("--name", type=result_name, default="sweep", help="results file: benchmarks/results/NAME.json")
     args = parser.parse_args()
     try:
         base = parse_settings(args.set)
