@@ -112,3 +112,26 @@ def test_a_bin_setting_changes_the_sizes_own_bin():
     assert small.bin_config == dataclasses.replace(default_bin("cuboid", "small"), wall_height_m=0.12) != default_bin("cuboid", "large")
     _, plain = apply_settings(GraspConfig(), SceneConfig("cuboid", "small"), {})
     assert plain.bin is None and plain.bin_config == default_bin("cuboid", "small")
+
+
+def test_solver_settings_reach_the_compiled_model_and_bad_ones_name_the_choices():
+    import mujoco
+
+    from mogx.models.scene import compile_scene
+    from mogx.rollout.engine import GraspEngine
+
+    _, scene = apply_settings(GraspConfig(), SceneConfig("sphere", "large", 4), parse_settings(
+        ["solver=cg", "cone=elliptic", "solver_iterations=20", "ls_iterations=10", "tolerance=1e-6", "object_condim=3"]))
+    model = compile_scene(scene)
+    assert (model.opt.solver, model.opt.cone) == (mujoco.mjtSolver.mjSOL_CG, mujoco.mjtCone.mjCONE_ELLIPTIC)
+    assert (model.opt.iterations, model.opt.ls_iterations, model.opt.tolerance) == (20, 10, 1e-6)
+    objects = model.geom_contype == model.geom_contype[model.geom("obj_000_g0").id]
+    assert set(model.geom_condim[objects]) == {3}
+    plain = compile_scene(SceneConfig("sphere", "large", 4))  # round objects roll: condim 6 by default
+    assert set(plain.geom_condim[objects]) == {6} and plain.opt.solver == mujoco.mjtSolver.mjSOL_NEWTON
+    for text, choices in (("solver=lu", "newton, cg, pgs"), ("cone=round", "pyramidal, elliptic"),
+                          ("object_condim=5", "None, 1, 3, 4, 6")):
+        with pytest.raises(ValueError, match=choices):
+            apply_settings(GraspConfig(), SceneConfig(), parse_settings([text]))
+    with pytest.raises(ValueError, match="native backend only"):
+        GraspEngine(SceneConfig("sphere", "large", 4, solver="pgs"), backend="mjx")

@@ -56,11 +56,15 @@ class ObjectModel:
     radius_m: float  # bounding radius, for spacing the drop
     solref: tuple = (0.004, 1.0)  # contact stiffness; soft for foam
     rgba: tuple = (0.2, 0.5, 0.8, 1.0)
+    condim_override: int | None = None  # None: the kind's own (condim)
 
     @property
-    def rolls(self) -> bool:
-        """Round objects get rolling friction (condim 6), or a pile never comes to rest."""
-        return self.kind in ROLLING_KINDS
+    def condim(self) -> int:
+        """Contact dimensionality: round objects get rolling friction (6), or a pile of them never
+        comes to rest; the others torsional friction (4)."""
+        if self.condim_override is not None:
+            return int(self.condim_override)
+        return 6 if self.kind in ROLLING_KINDS else 4
 
 
 def sizes_of(kind: str) -> tuple[str, ...]:
@@ -216,7 +220,7 @@ def add_object(spec: mujoco.MjSpec, model: ObjectModel, index: int, pos, quat, c
     for p, part in enumerate(model.parts):
         kwargs = dict(type=part.type, pos=part.pos, quat=part.quat, mass=mass_each, rgba=model.rgba,
                       friction=[model.friction, TORSIONAL_FRICTION_M, ROLLING_FRICTION_M], solref=model.solref,
-                      condim=6 if model.rolls else 4, **collision)
+                      condim=model.condim, **collision)
         if part.type == mujoco.mjtGeom.mjGEOM_MESH:
             mesh_name = f"{model.kind}_{model.size}_mesh{p}"
             if spec.mesh(mesh_name) is None:

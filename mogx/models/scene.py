@@ -20,6 +20,9 @@ from mogx.models.barrett import BIN_BIT, HAND_BIT, OBJECT_BIT, add_barrett_hand
 from mogx.models.objects import ObjectModel, add_object, check_size, object_model
 
 N_OBJECTS_RANGE = (1, 200)
+SOLVERS = {"newton": mujoco.mjtSolver.mjSOL_NEWTON, "cg": mujoco.mjtSolver.mjSOL_CG, "pgs": mujoco.mjtSolver.mjSOL_PGS}
+CONES = {"pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL, "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC}
+OBJECT_CONDIMS = (None, 1, 3, 4, 6)
 OBJECT_COLLISION = dict(contype=OBJECT_BIT, conaffinity=OBJECT_BIT | HAND_BIT | BIN_BIT)
 BIN_COLLISION = dict(contype=BIN_BIT, conaffinity=OBJECT_BIT | HAND_BIT)
 PARK_HEIGHT_M = 0.40  # wrist height that keeps the open hand clear of any pile
@@ -94,6 +97,15 @@ class SceneConfig:
     finger_stall_nm: float = bh.FINGER_STALL_NM  # a finger motor's stall torque, proximal-equivalent
     breakaway_nm: float = bh.BREAKAWAY_NM  # the TorqueSwitch's breakaway: the most the proximal link pushes
     hand_solref_s: float = bh.HAND_SOLREF_S  # contact time constant of the hand's links (s): larger is softer
+    object_condim: int | None = None  # contact dimensionality of the objects, 3, 4 or 6 (None: the kind's own)
+    # MuJoCo's constraint solver. MuJoCo C stops at the tolerance long before the iteration caps;
+    # MJX needs the line search room to converge to the same answer (measured: 10 line-search
+    # steps drift by mm).
+    solver: str = "newton"  # newton, cg or pgs
+    cone: str = "pyramidal"  # friction cone: pyramidal or elliptic
+    solver_iterations: int = 50
+    ls_iterations: int = 50
+    tolerance: float = 1e-8  # MuJoCo's default
 
     def __post_init__(self):
         check_size(self.kind, self.size)
@@ -111,6 +123,16 @@ class SceneConfig:
             raise ValueError(f"SceneConfig.breakaway_nm ({self.breakaway_nm:.4g}) must be at most finger_stall_nm "
                              f"({self.finger_stall_nm}), so that a stopped proximal link lets the distal close; "
                              f"set both (the defaults: {bh.FINGER_STALL_NM} and {bh.BREAKAWAY_NM:.4g} N m)")
+        for name, choices in (("solver", SOLVERS), ("cone", CONES), ("object_condim", OBJECT_CONDIMS)):
+            if getattr(self, name) not in choices:
+                raise ValueError(f"SceneConfig.{name} must be one of {', '.join(map(str, choices))}, "
+                                 f"got {getattr(self, name)!r}")
+        for name in ("solver_iterations", "ls_iterations"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, np.integer)) and 1 <= value <= 1000):
+                raise ValueError(f"SceneConfig.{name} must be an integer in [1, 1000], got {value!r}")
+        if not (isinstance(self.tolerance, (int, float)) and 0 <= self.tolerance <= 1e-2):
+            raise ValueError(f"SceneConfig.tolerance must be in [0, 0.01], got {self.tolerance!r}")
         lo, hi = N_OBJECTS_RANGE
         if not (isinstance(self.n_objects, (int, np.integer)) and lo <= self.n_objects <= hi):
             raise ValueError(f"n_objects must be an integer in [{lo}, {hi}], got {self.n_objects!r}")
@@ -131,6 +153,8 @@ class SceneConfig:
             changes["friction"] = float(self.object_friction)
         if self.object_solref_s is not None:
             changes["solref"] = (float(self.object_solref_s), 1.0)
+        if self.object_condim is not None:
+            changes["condim_override"] = int(self.object_condim)
         return dataclasses.replace(model, **changes)
 
 
@@ -169,10 +193,11 @@ def build_spec(config: SceneConfig) -> mujoco.MjSpec:
     spec.compiler.degree = False
     spec.option.timestep = config.timestep_s
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-    # MuJoCo C stops at the tolerance long before these caps; MJX needs the line search
-    # room to converge to the same answer (measured: 10 line-search steps drift by mm).
-    spec.option.iterations = 50
-    spec.option.ls_iterations = 50
+    spec.option.solver = SOLVERS[config.solver]
+    spec.option.cone = CONES[config.cone]
+    spec.option.iterations = config.solver_iterations
+    spec.option.ls_iterations = config.ls_iterations
+    spec.option.tolerance = config.tolerance
     spec.visual.global_.offwidth, spec.visual.global_.offheight = 1280, 960
     # Fixed scene statistics: the placeholder object poses would otherwise set the
     # extent (and with it the camera's clipping planes) from where objects start.

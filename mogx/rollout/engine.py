@@ -53,6 +53,9 @@ class GraspEngine:
         self.scene = dataclasses.replace(scene, timestep_s=config.timestep_s)
         self.config, self.seed, self.batch_size, self.nthread = config, int(seed), batch_size, nthread
         self.backend = resolve_backend(backend)
+        if self.backend != "native" and scene.solver == "pgs":
+            raise ValueError(f"solver 'pgs' runs on the native backend only; MJX solves with newton or cg "
+                             f"(backend {self.backend!r})")
         self.model = compile_scene(self.scene)
         self.layout = SceneLayout.of(self.model, self.scene, config.preshape_rad)
         self.piles = settled_piles(self.model, self.scene, pile_seeds(self.seed, config.n_piles))
