@@ -54,6 +54,29 @@ def mjx_backends(text: str) -> list[str]:
     return names
 
 
+def step_grasp(engine, planned, grasp_index: int = 0):
+    """Steps one planned grasp on one MjData exactly as native does (the same plan, controls and
+    substeps), yielding (tick, substep, data, wrist target, finger targets) after every physics step.
+    planned: engine.plan(ids); grasp_index: which of its grasps."""
+    import mujoco
+    import numpy as np
+
+    model, layout, grasp = engine.model, engine.layout, engine.config
+    keys, plan, schedule = planned
+    one = lambda d: {k: v[grasp_index: grasp_index + 1] for k, v in d.items()}
+    plan, schedule, keys = one(plan), one(schedule), keys[grasp_index: grasp_index + 1]
+    data = mujoco.MjData(model)
+    data.qpos[:], data.ctrl[:] = engine.initial_state(0, plan, schedule)
+    target = np.full((1, 3), grasp.preshape_rad)
+    for tick in range(int(schedule["t_end"][0])):
+        wrist, spread, target = engine.controls(keys, plan, schedule, np.array([tick]), target)
+        data.ctrl[layout.wrist_ctrl], data.ctrl[layout.finger_ctrl] = wrist[0], target[0]
+        data.ctrl[layout.spread_ctrl] = spread[0]
+        for substep in range(grasp.substeps):
+            mujoco.mj_step(model, data)
+            yield tick, substep, data, wrist[0], target[0]
+
+
 def save(name: str, result: dict, show: bool = True) -> Path:
     """Prints the flat fields of result (if show) and writes benchmarks/results/NAME.json."""
     if show:

@@ -21,7 +21,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from _common import add_scene_args, positive_int
+from _common import add_scene_args, positive_int, step_grasp
 from mogx.models import barrett_constants as bh
 from mogx.models.barrett import HAND_BIT
 from mogx.models.scene import SceneConfig
@@ -84,27 +84,21 @@ def main():
     at = lambda field: int(schedule[field][0])
     print(f"grasp {args.grasp_id}: spread {plan['spread_rad'][0]:.2f} rad, pile top {engine.pile_top[plan['pile'][0]]:.3f} m, "
           f"wrist goal {schedule['goal_z'][0]:.3f} m, closing ticks {at('t_descend')}-{at('t_close_end')}, end {at('t_end')}")
-    data = mujoco.MjData(model)
-    data.qpos[:], data.ctrl[:] = engine.initial_state(0, plan, schedule)
-    target = np.full((1, 3), grasp.preshape_rad)
     tip_sites = [model.site(name).id for name in bh.TIP_SITES]
     hand_geom = model.geom_contype == HAND_BIT
     wall_geom = np.array([model.geom(g).name.startswith("bin_wall") for g in range(model.ngeom)])
     deepest_m, wall_ticks = 0.0, 0
     key_ticks = {at("t_descend"): "closing_start", at("t_close_end") - 1: "closing_end", at("t_close_end") + 8: "lifting"}
-    for tick in range(at("t_end")):
-        wrist, spread, target = engine.controls(keys, plan, schedule, np.array([tick]), target)
-        data.ctrl[layout.wrist_ctrl], data.ctrl[layout.finger_ctrl] = wrist[0], target[0]
-        data.ctrl[layout.spread_ctrl] = spread[0]
-        for _ in range(grasp.substeps):  # one step at a time, to find the deepest contact
-            mujoco.mj_step(model, data)
-            deepest_m = max(deepest_m, deepest_hand_contact_m(data, hand_geom))
+    for tick, substep, data, wrist, target in step_grasp(engine, (keys, plan, schedule)):
+        deepest_m = max(deepest_m, deepest_hand_contact_m(data, hand_geom))  # every step, to find the deepest
+        if substep < grasp.substeps - 1:
+            continue
         wall_ticks += touches_walls(data, hand_geom, wall_geom)
         touching = touching_parts(model, data, layout)
         if tick % args.every == 0 or tick in key_ticks:
-            print(f"tick {tick:3d}  wrist z {data.qpos[layout.wrist_qpos[2]]:.3f} (target {wrist[0][2]:.3f})  "
+            print(f"tick {tick:3d}  wrist z {data.qpos[layout.wrist_qpos[2]]:.3f} (target {wrist[2]:.3f})  "
                   f"proximal {np.round(data.qpos[layout.proximal_qpos], 2)}  distal {np.round(data.qpos[layout.distal_qpos], 2)}  "
-                  f"motor targets {np.round(target[0], 2)}  objects touching the hand {len(touching)}, "
+                  f"motor targets {np.round(target, 2)}  objects touching the hand {len(touching)}, "
                   f"inside the claw {inside_claw(data, layout, tip_sites)}")
         if tick == at("t_close_end") - 1:
             palm_rot, palm_pos = data.xmat[layout.palm_body].reshape(3, 3), data.xpos[layout.palm_body]
