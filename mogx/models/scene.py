@@ -69,7 +69,7 @@ SMALL_BIN = BinConfig(inner_m=0.26, flat_m=0.08)
 # Kinds and sizes whose bin is not their size's, each measured on the same grasp ids
 # (docs/rollout.md, "Bins per kind", gives the table and the command).
 KIND_BINS = {
-    # 50 bolts (21 g, an 8 mm shank) spread thin in the large bin: 3.1 % of 32 grasps, 15.6 % in this one
+    # 50 bolts (21 g, an 8 mm shank) spread thin in the large bin: 3.1 % of 96 grasps there, 20.8 % in this one
     ("bolt", "real"): SMALL_BIN,
 }
 
