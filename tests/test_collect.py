@@ -292,3 +292,6 @@ def test_n_objects_is_the_setting_n_objects():
     by_flag, by_setting = parse("--n-objects", "12"), parse("--set", "n_objects=12")
     assert by_flag == by_setting and by_flag.n_objects == 12 and by_flag.digest() == by_setting.digest()
     assert by_flag.stream_configs("sphere", "large")[1].n_objects == 12
+    assert parse("--n-objects", "12", "--set", "n_objects=12") == by_flag
+    with pytest.raises(ValueError, match="n_objects given twice, as 12 and 20"):  # neither silently wins
+        parse("--n-objects", "12", "--set", "n_objects=20")

@@ -135,3 +135,9 @@ def test_solver_settings_reach_the_compiled_model_and_bad_ones_name_the_choices(
             apply_settings(GraspConfig(), SceneConfig(), parse_settings([text]))
     with pytest.raises(ValueError, match="native backend only"):
         GraspEngine(SceneConfig("sphere", "large", 4, solver="pgs"), backend="mjx")
+
+
+def test_a_setting_given_twice_needs_one_value():
+    assert parse_settings(["n_objects=12", "n_objects=12"]) == {"n_objects": 12}
+    with pytest.raises(ValueError, match="n_objects given twice, as 12 and 20"):
+        parse_settings(["n_objects=12", "n_objects=20"])

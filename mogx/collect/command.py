@@ -120,7 +120,8 @@ def _run_config(args) -> RunConfig:
 
 
 def _settings(args, streams) -> dict:
-    """--n-objects and the --set settings (a later one wins), checked against every stream's configs."""
+    """--n-objects and the --set settings (one value each: --n-objects 12 with --set n_objects=20 is
+    refused), checked against every stream's configs."""
     assignments = ([f"n_objects={args.n_objects}"] if args.n_objects is not None else []) + args.set
     settings = parse_settings(assignments)  # ValueError naming the bad name or value
     for kind, size in streams:

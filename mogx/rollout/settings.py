@@ -75,7 +75,8 @@ def _expected(default) -> str:
 
 
 def parse_settings(assignments) -> dict:
-    """{name: value} from `name=value` strings, each name valid and each value of its field's type."""
+    """{name: value} from `name=value` strings, each name valid and each value of its field's type;
+    a name given twice must have one value."""
     settings = {}
     for text in assignments:
         name, eq, value = text.partition("=")
@@ -83,7 +84,10 @@ def parse_settings(assignments) -> dict:
         if not eq:
             raise ValueError(f"setting {text!r} must be NAME=VALUE; valid names: {', '.join(setting_names())}")
         cls, field = _where(name)
-        settings[name] = _parse_value(name, _fields(cls)[field].default, value)
+        parsed = _parse_value(name, _fields(cls)[field].default, value)
+        if name in settings and settings[name] != parsed:  # neither silently wins
+            raise ValueError(f"setting {name} given twice, as {settings[name]!r} and {parsed!r}; give it once")
+        settings[name] = parsed
     return settings
 
 
