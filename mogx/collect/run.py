@@ -29,12 +29,17 @@ class RunConfig:
     grasp: GraspConfig  # with the grasp's settings applied
     settings: dict = dataclasses.field(default_factory=dict)  # --set NAME=VALUE, as parse_settings reads them
 
-    def as_json(self) -> dict:
+    def _settings_json(self) -> dict:
+        """What the run was asked for, as plain JSON: enough to build every stream's configs."""
         d = dataclasses.asdict(self)
         d["grasp"] = json.loads(self.grasp.to_json())
         d["settings"] = json.loads(json.dumps(self.settings))  # tuples as lists, as read back
         if not self.settings:
             del d["settings"]
+        return d
+
+    def as_json(self) -> dict:
+        d = self._settings_json()
         # Each stream's scene as it resolves today (its bin, its object's geometry and material),
         # so that a resume after a change of mogx's scene defaults is refused like a changed --set.
         d["scenes"] = {f"{kind}_{size}": resolved_scene(stream_configs(d, kind, size)[1]) for kind, size in self.streams}
@@ -44,7 +49,8 @@ class RunConfig:
         return hashlib.sha256(json.dumps(self.as_json(), sort_keys=True).encode()).hexdigest()[:16]
 
     def stream_configs(self, kind: str, size: str) -> tuple[GraspConfig, SceneConfig]:
-        return stream_configs(self.as_json(), kind, size)
+        # from the settings alone: resolving every stream's scene for each one would be quadratic
+        return stream_configs(self._settings_json(), kind, size)
 
 
 def _rounded(vertices):  # to 1 nm: a mesh's trigonometry may differ in its last bits between machines
