@@ -4,6 +4,9 @@ import argparse
 import json
 from pathlib import Path
 
+import mujoco
+import numpy as np
+
 from mogx.models.scene import SceneConfig
 from mogx.rollout.engine import MJX_BACKENDS, resolve_backend
 
@@ -58,9 +61,6 @@ def step_grasp(engine, planned, grasp_index: int = 0):
     """Steps one planned grasp on one MjData exactly as native does (the same plan, controls and
     substeps), yielding (tick, substep, data, wrist target, finger targets) after every physics step.
     planned: engine.plan(ids); grasp_index: which of its grasps."""
-    import mujoco
-    import numpy as np
-
     model, layout, grasp = engine.model, engine.layout, engine.config
     keys, plan, schedule = planned
     one = lambda d: {k: v[grasp_index: grasp_index + 1] for k, v in d.items()}
