@@ -1,14 +1,14 @@
-"""Two physics settings on the same grasp ids: how much faster, and whether the outcomes differ.
+"""Physics settings against a reference on the same grasp ids: how much faster, and whether the outcomes differ.
 
     python benchmarks/fidelity.py --kinds sphere/large,cuboid/large,cuboid/small,torus/large --grasps 256 \\
-        --b "timestep_s=0.004" [--a "NAME=VALUE ..."] [--chunk 32] [--name fidelity]
+        --b "timestep_s=0.004" [--b "object_condim=3" ...] [--a "NAME=VALUE ..."] [--chunk 32] [--name fidelity]
 
-A and B are `python -m mogx.collect --set` settings (space-separated; any GraspConfig or
+A and each B are `python -m mogx.collect --set` settings (space-separated; any GraspConfig or
 SceneConfig field, `bin.FIELD`), each on top of the defaults; A is the reference (the
-defaults unless given). Both run grasp ids 0..n-1 of seed 0 on native, in alternating
-chunks, so that the machine's drift hits both alike; each setting's grasps/s is its grasps
-over the seconds of its own chunks. Per kind it prints both outcome tables and the
-p-values of:
+defaults unless given). All run grasp ids 0..n-1 of seed 0 on native, in alternating
+chunks (A, then each B), so that the machine's drift hits all alike and A's outcomes are
+computed once for every B; each setting's grasps/s is its grasps over the seconds of its
+own chunks. Per kind and B it prints both outcome tables and the p-values against A of:
   - the success rate: a two-proportion z-test (pooled, two-sided);
   - the held-count distribution (0, 1, 2, 3, 4 or more): a chi-square test of homogeneity;
   - the primary type of the successes (`mogx.analysis.types`): a chi-square test of homogeneity;
@@ -69,13 +69,25 @@ def outcome_table(rows: dict, preshape_rad: float) -> dict:
                 primary_types={name: types.count(name) for name in sorted(set(types))})
 
 
-def compare(kind: str, size: str, settings_a: dict, settings_b: dict, grasps: int, chunk: int) -> dict:
-    """Runs both settings on ids 0..grasps-1 in alternating chunks: timings, outcomes, p-values."""
+def p_values(a: dict, b: dict, grasps: int) -> dict:
+    """The four tests of B's outcome tables against A's."""
+    held = lambda t: dict(enumerate(t["held_hist"]))
+    return dict(
+        success=two_proportion_p(a["successes"], b["successes"], grasps),
+        held_count=homogeneity_p(held(a), held(b)),
+        primary_type=homogeneity_p(a["primary_types"], b["primary_types"]),
+        diverged=float(stats.fisher_exact([[b["diverged"], grasps - b["diverged"]],
+                                           [a["diverged"], grasps - a["diverged"]]], alternative="greater")[1]))
+
+
+def compare(kind: str, size: str, settings_a: dict, settings_bs: list, grasps: int, chunk: int) -> list[dict]:
+    """Runs A and every B on ids 0..grasps-1 in alternating chunks (A, B1, B2, ... per chunk):
+    per B, the timings, both outcome tables and the p-values against A."""
     engines = []
-    for settings in (settings_a, settings_b):
+    for settings in [settings_a] + settings_bs:
         grasp, scene = apply_settings(GraspConfig(), SceneConfig(kind, size), settings)
         engines.append(GraspEngine(scene, grasp, seed=0, backend="native", batch_size=chunk))
-    seconds, parts = [0.0, 0.0], [[], []]
+    seconds, parts = [0.0] * len(engines), [[] for _ in engines]
     for start in range(0, grasps, chunk):
         ids = np.arange(start, min(start + chunk, grasps))
         for i, engine in enumerate(engines):
@@ -86,17 +98,15 @@ def compare(kind: str, size: str, settings_a: dict, settings_b: dict, grasps: in
     for engine, chunks in zip(engines, parts):
         rows = {name: np.concatenate([c[name] for c in chunks]) for name in chunks[0]}
         tables.append(outcome_table(rows, engine.config.preshape_rad))
-    a, b = tables
-    held = lambda t: dict(enumerate(t["held_hist"]))
-    p_values = dict(
-        success=two_proportion_p(a["successes"], b["successes"], grasps),
-        held_count=homogeneity_p(held(a), held(b)),
-        primary_type=homogeneity_p(a["primary_types"], b["primary_types"]),
-        diverged=float(stats.fisher_exact([[b["diverged"], grasps - b["diverged"]],
-                                           [a["diverged"], grasps - a["diverged"]]], alternative="greater")[1]))
-    return dict(kind=kind, size=size, grasps=grasps, grasps_per_s_a=grasps / seconds[0],
-                grasps_per_s_b=grasps / seconds[1], speed_ratio=seconds[0] / seconds[1], a=a, b=b,
-                p_values=p_values, equivalent=bool(min(p_values.values()) >= ALPHA))
+    a = tables[0]
+    results = []
+    for settings_b, b, seconds_b in zip(settings_bs, tables[1:], seconds[1:]):
+        p = p_values(a, b, grasps)
+        results.append(dict(kind=kind, size=size, b_settings=settings_b, grasps=grasps,
+                            grasps_per_s_a=grasps / seconds[0], grasps_per_s_b=grasps / seconds_b,
+                            speed_ratio=seconds[0] / seconds_b, a=a, b=b, p_values=p,
+                            equivalent=bool(min(p.values()) >= ALPHA)))
+    return results
 
 
 def main():
@@ -104,37 +114,40 @@ def main():
     parser.add_argument("--kinds", type=kinds_arg, default=[("sphere", "large")], help="KIND/SIZE,...")
     parser.add_argument("--grasps", type=positive_int, default=256)
     parser.add_argument("--a", default="", metavar="'NAME=VALUE ...'", help="the reference (default: the defaults)")
-    parser.add_argument("--b", required=True, metavar="'NAME=VALUE ...'", help="the setting measured against it")
+    parser.add_argument("--b", action="append", required=True, metavar="'NAME=VALUE ...'",
+                        help="a setting measured against A; give it again for more, all run side by side")
     parser.add_argument("--chunk", type=positive_int, default=32, help="grasps a setting runs before the other's turn")
     parser.add_argument("--name", type=result_name, default="fidelity", help="results file: benchmarks/results/NAME.json")
     args = parser.parse_args()
     try:
-        settings_a, settings_b = parse_settings(args.a.split()), parse_settings(args.b.split())
+        settings_a, settings_bs = parse_settings(args.a.split()), [parse_settings(b.split()) for b in args.b]
         for kind, size in args.kinds:  # every config is valid before anything runs
-            for settings in (settings_a, settings_b):
+            for settings in [settings_a] + settings_bs:
                 apply_settings(GraspConfig(), SceneConfig(kind, size), settings)
     except ValueError as error:
         parser.error(str(error))
-    print(f"A: {args.a or 'the defaults'}    B: {args.b}    {args.grasps} grasps a kind and setting")
-    print("| kind | size | grasps/s A / B | ratio | success A / B | held 0/1/2/3/4+ A ; B | diverged A / B "
-          "| p success | p held | p type |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    print(f"A: {args.a or 'the defaults'}    B: {' | '.join(args.b)}    {args.grasps} grasps a kind and setting")
+    print("| kind | size | B | grasps/s A / B | ratio | success A / B | held 0/1/2/3/4+ A ; B | diverged A / B "
+          "| thrown A / B | p success | p held | p type |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     results = []
     for kind, size in args.kinds:
-        r = compare(kind, size, settings_a, settings_b, args.grasps, args.chunk)
-        results.append(r)
-        a, b, p = r["a"], r["b"], r["p_values"]
-        print(f"| {kind} | {size} | {r['grasps_per_s_a']:.2f} / {r['grasps_per_s_b']:.2f} | {r['speed_ratio']:.2f} | "
-              f"{a['successes'] / args.grasps:.1%} / {b['successes'] / args.grasps:.1%} | "
-              f"{'/'.join(map(str, a['held_hist']))} ; {'/'.join(map(str, b['held_hist']))} | "
-              f"{a['diverged']} / {b['diverged']} | {p['success']:.3f} | {p['held_count']:.3f} | "
-              f"{p['primary_type']:.3f} |", flush=True)
-        print(f"    primary types A {a['primary_types']}\n    primary types B {b['primary_types']}")
+        for r, text_b in zip(compare(kind, size, settings_a, settings_bs, args.grasps, args.chunk), args.b):
+            results.append(r)
+            a, b, p = r["a"], r["b"], r["p_values"]
+            print(f"| {kind} | {size} | `{text_b}` | {r['grasps_per_s_a']:.2f} / {r['grasps_per_s_b']:.2f} | "
+                  f"{r['speed_ratio']:.2f} | {a['successes'] / args.grasps:.1%} / {b['successes'] / args.grasps:.1%} | "
+                  f"{'/'.join(map(str, a['held_hist']))} ; {'/'.join(map(str, b['held_hist']))} | "
+                  f"{a['diverged']} / {b['diverged']} | {a['thrown_out']} / {b['thrown_out']} | {p['success']:.3f} | "
+                  f"{p['held_count']:.3f} | {p['primary_type']:.3f} |", flush=True)
+            print(f"    primary types A {a['primary_types']}\n    primary types B {b['primary_types']}")
         save(args.name, dict(command=" ".join(["python", "benchmarks/fidelity.py"] + sys.argv[1:]), a=settings_a,
-                             b=settings_b, grasps=args.grasps, rows=results), show=False)
-    ratios = [r["speed_ratio"] for r in results]
-    print(f"speed ratio B/A: median {np.median(ratios):.2f} over {len(ratios)} kinds; "
-          f"{'no' if all(r['equivalent'] for r in results) else 'a'} significant difference at the 5 % level")
+                             b=settings_bs, grasps=args.grasps, rows=results), show=False)
+    for text_b, settings_b in zip(args.b, settings_bs):
+        mine = [r for r in results if r["b_settings"] == settings_b]
+        print(f"B `{text_b}`: speed ratio B/A median {np.median([r['speed_ratio'] for r in mine]):.2f} over "
+              f"{len(mine)} kinds; {'no' if all(r['equivalent'] for r in mine) else 'a'} significant difference "
+              f"at the 5 % level")
 
 
 if __name__ == "__main__":

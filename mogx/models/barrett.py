@@ -56,13 +56,14 @@ def _add_link_box(body, name: str, center, half, mass_kg: float) -> None:
                   rgba=HAND_RGBA, mass=mass_kg, **HAND_COLLISION)
 
 
-def _set_hand_contact(spec: mujoco.MjSpec, friction: float, solref_s: float) -> None:
-    """Sliding friction and contact time constant of every collision geom of the hand (rolling and
-    torsional friction stay MuJoCo's)."""
+def _set_hand_contact(spec: mujoco.MjSpec, friction: float, solref_s: float, condim: int) -> None:
+    """Sliding friction, contact time constant and contact dimensionality of every collision geom of
+    the hand (the rolling and torsional coefficients stay MuJoCo's)."""
     for geom in spec.geoms:
         if geom.contype == HAND_BIT:
             geom.friction = [friction, geom.friction[1], geom.friction[2]]
             geom.solref = [solref_s, 1.0]
+            geom.condim = condim
 
 
 def _add_tactile_grid(spec, body, pad: str, center, axis_u, axis_v, extent_u, extent_v, normal):
@@ -145,11 +146,12 @@ def _add_finger(spec, palm, k: int, stall_nm: float, breakaway_nm: float) -> Non
 
 def add_barrett_hand(spec: mujoco.MjSpec, friction: float = 1.0, push_limit_n: float = bh.WRIST_PUSH_LIMIT_N,
                      finger_stall_nm: float = bh.FINGER_STALL_NM, breakaway_nm: float = bh.BREAKAWAY_NM,
-                     solref_s: float = bh.HAND_SOLREF_S) -> None:
+                     solref_s: float = bh.HAND_SOLREF_S, condim: int = 3) -> None:
     """Adds the wrist carriage and the hand, palm facing down, to `spec`; `friction`: its links' sliding
     friction (1.0, MuJoCo's default); `push_limit_n`: the most the arm pushes down, beyond the hand's weight;
     `finger_stall_nm` and `breakaway_nm`: each finger motor's stall torque and its TorqueSwitch's breakaway
-    torque, proximal-equivalent; `solref_s`: its links' contact time constant."""
+    torque, proximal-equivalent; `solref_s`: its links' contact time constant; `condim`: their contact
+    dimensionality (3, MuJoCo's default: a contact takes the larger of its two geoms')."""
     wrist = spec.worldbody.add_body(name="bh_wrist", pos=[0, 0, 0], gravcomp=1.0)
     _add_inertia_only(wrist, mass_kg=1.0, radius_m=0.05)  # the arm's last link, as the servos feel it
     for name, axis in zip(bh.WRIST_JOINTS[:3], np.eye(3)):
@@ -186,7 +188,7 @@ def add_barrett_hand(spec: mujoco.MjSpec, friction: float = 1.0, push_limit_n: f
     for name in bh.HAND_JOINTS:
         spec.add_sensor(name=f"{name}_pos", type=mujoco.mjtSensor.mjSENS_JOINTPOS,
                         objtype=mujoco.mjtObj.mjOBJ_JOINT, objname=name)
-    _set_hand_contact(spec, friction, solref_s)
+    _set_hand_contact(spec, friction, solref_s, condim)
 
 
 def hand_spec() -> mujoco.MjSpec:

@@ -59,12 +59,15 @@ class ObjectModel:
     condim_override: int | None = None  # None: the kind's own (condim)
 
     @property
-    def condim(self) -> int:
-        """Contact dimensionality: round objects get rolling friction (6), or a pile of them never
-        comes to rest; the others torsional friction (4)."""
-        if self.condim_override is not None:
-            return int(self.condim_override)
+    def kind_condim(self) -> int:
+        """The kind's own contact dimensionality: round objects get rolling friction (6), the others
+        torsional friction (4)."""
         return 6 if self.kind in ROLLING_KINDS else 4
+
+    @property
+    def condim(self) -> int:
+        """Contact dimensionality of the object's geoms: condim_override, else the kind's own."""
+        return self.kind_condim if self.condim_override is None else int(self.condim_override)
 
 
 def sizes_of(kind: str) -> tuple[str, ...]:

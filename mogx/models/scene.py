@@ -23,6 +23,7 @@ N_OBJECTS_RANGE = (1, 200)
 SOLVERS = {"newton": mujoco.mjtSolver.mjSOL_NEWTON, "cg": mujoco.mjtSolver.mjSOL_CG, "pgs": mujoco.mjtSolver.mjSOL_PGS}
 CONES = {"pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL, "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC}
 OBJECT_CONDIMS = (None, 1, 3, 4, 6)
+HAND_CONDIMS = (None, 1, 3, 4, 6)
 OBJECT_COLLISION = dict(contype=OBJECT_BIT, conaffinity=OBJECT_BIT | HAND_BIT | BIN_BIT)
 BIN_COLLISION = dict(contype=BIN_BIT, conaffinity=OBJECT_BIT | HAND_BIT)
 PARK_HEIGHT_M = 0.40  # wrist height that keeps the open hand clear of any pile
@@ -98,6 +99,9 @@ class SceneConfig:
     breakaway_nm: float = bh.BREAKAWAY_NM  # the TorqueSwitch's breakaway: the most the proximal link pushes
     hand_solref_s: float = bh.HAND_SOLREF_S  # contact time constant of the hand's links (s): larger is softer
     object_condim: int | None = None  # contact dimensionality of the objects, 3, 4 or 6 (None: the kind's own)
+    # of the hand's links: a contact takes the larger of its two geoms' (None: the kind's own, so that
+    # what the hand touches keeps its torsional and rolling friction whatever object_condim is)
+    hand_condim: int | None = 3
     # MuJoCo's constraint solver. MuJoCo C stops at the tolerance long before the iteration caps;
     # MJX needs the line search room to converge to the same answer (measured: 10 line-search
     # steps drift by mm).
@@ -106,6 +110,9 @@ class SceneConfig:
     solver_iterations: int = 50
     ls_iterations: int = 50
     tolerance: float = 1e-8  # MuJoCo's default
+    # MuJoCo's sleeping islands: a tree whose velocities stay under this for a while is frozen
+    # until a contact with something awake wakes its whole island (None: nothing sleeps)
+    sleep_tolerance: float | None = None
 
     def __post_init__(self):
         check_size(self.kind, self.size)
@@ -123,7 +130,8 @@ class SceneConfig:
             raise ValueError(f"SceneConfig.breakaway_nm ({self.breakaway_nm:.4g}) must be at most finger_stall_nm "
                              f"({self.finger_stall_nm}), so that a stopped proximal link lets the distal close; "
                              f"set both (the defaults: {bh.FINGER_STALL_NM} and {bh.BREAKAWAY_NM:.4g} N m)")
-        for name, choices in (("solver", SOLVERS), ("cone", CONES), ("object_condim", OBJECT_CONDIMS)):
+        for name, choices in (("solver", SOLVERS), ("cone", CONES), ("object_condim", OBJECT_CONDIMS),
+                              ("hand_condim", HAND_CONDIMS)):
             if getattr(self, name) not in choices:
                 raise ValueError(f"SceneConfig.{name} must be one of {', '.join(map(str, choices))}, "
                                  f"got {getattr(self, name)!r}")
@@ -133,6 +141,9 @@ class SceneConfig:
                 raise ValueError(f"SceneConfig.{name} must be an integer in [1, 1000], got {value!r}")
         if not (isinstance(self.tolerance, (int, float)) and 0 <= self.tolerance <= 1e-2):
             raise ValueError(f"SceneConfig.tolerance must be in [0, 0.01], got {self.tolerance!r}")
+        if not (self.sleep_tolerance is None or (isinstance(self.sleep_tolerance, (int, float))
+                                                 and 0 < self.sleep_tolerance <= 1.0)):
+            raise ValueError(f"SceneConfig.sleep_tolerance must be None or in (0, 1], got {self.sleep_tolerance!r}")
         lo, hi = N_OBJECTS_RANGE
         if not (isinstance(self.n_objects, (int, np.integer)) and lo <= self.n_objects <= hi):
             raise ValueError(f"n_objects must be an integer in [{lo}, {hi}], got {self.n_objects!r}")
@@ -144,6 +155,11 @@ class SceneConfig:
         """The bin of this scene: `bin`, or the kind and size's own. Read, not stored, so that a
         scene replaced with another kind or size gets that one's bin."""
         return default_bin(self.kind, self.size) if self.bin is None else self.bin
+
+    @property
+    def hand_condim_resolved(self) -> int:
+        """hand_condim, or the object kind's own where it is None."""
+        return self.object().kind_condim if self.hand_condim is None else self.hand_condim
 
     def object(self) -> ObjectModel:
         """The object of this scene, with its material levers applied."""
@@ -198,6 +214,9 @@ def build_spec(config: SceneConfig) -> mujoco.MjSpec:
     spec.option.iterations = config.solver_iterations
     spec.option.ls_iterations = config.ls_iterations
     spec.option.tolerance = config.tolerance
+    if config.sleep_tolerance is not None:
+        spec.option.enableflags |= mujoco.mjtEnableBit.mjENBL_SLEEP
+        spec.option.sleep_tolerance = config.sleep_tolerance
     spec.visual.global_.offwidth, spec.visual.global_.offheight = 1280, 960
     # Fixed scene statistics: the placeholder object poses would otherwise set the
     # extent (and with it the camera's clipping planes) from where objects start.
@@ -207,7 +226,7 @@ def build_spec(config: SceneConfig) -> mujoco.MjSpec:
     _add_bin(spec, config.bin_config)
     add_barrett_hand(spec, friction=config.hand_friction, push_limit_n=config.wrist_push_n,
                      finger_stall_nm=config.finger_stall_nm, breakaway_nm=config.breakaway_nm,
-                     solref_s=config.hand_solref_s)
+                     solref_s=config.hand_solref_s, condim=config.hand_condim_resolved)
     model = config.object()
     for i in range(config.n_objects):
         add_object(spec, model, i, pos=[0, 0, 1 + i], quat=[1, 0, 0, 0], collision=OBJECT_COLLISION)

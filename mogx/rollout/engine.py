@@ -56,6 +56,9 @@ class GraspEngine:
         if self.backend != "native" and scene.solver == "pgs":
             raise ValueError(f"solver 'pgs' runs on the native backend only; MJX solves with newton or cg "
                              f"(backend {self.backend!r})")
+        if self.backend != "native" and scene.sleep_tolerance is not None:
+            raise ValueError(f"sleep_tolerance runs on the native backend only; MJX steps every body "
+                             f"(backend {self.backend!r}); leave it None")
         self.model = compile_scene(self.scene)
         self.layout = SceneLayout.of(self.model, self.scene, config.preshape_rad)
         self.piles = settled_piles(self.model, self.scene, pile_seeds(self.seed, config.n_piles))

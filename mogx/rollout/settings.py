@@ -5,12 +5,13 @@
 
 Names: the fields of GraspConfig, the fields of SceneConfig but its kind, size and
 timestep (the grasp's timestep_s sets it), and `bin.FIELD` for BinConfig. A value is
-read by the type of the field's default: numbers, `a,b` for an interval, `true` or
-`false`, `none` for an optional field left at the kind's own. The configs check the
+read by the type of the field: numbers, `a,b` for an interval, `true` or `false`,
+`none` for an optional field left at the kind's own. The configs check the
 ranges, so a bad value raises ValueError naming the field.
 """
 
 import dataclasses
+import typing
 
 from mogx.models.scene import BinConfig, SceneConfig
 from mogx.rollout.config import GraspConfig
@@ -39,39 +40,45 @@ def _where(name: str):
     raise ValueError(f"unknown setting {name!r}; valid settings: {', '.join(setting_names())}")
 
 
-def _parse_value(name: str, default, text: str):
-    """`text` read as a value of the same type as the field's default."""
+def _value_type(field: dataclasses.Field) -> tuple[type, bool]:
+    """(the type a field's value is read as, whether it may be None) from its annotation."""
+    members = typing.get_args(field.type) or (field.type,)
+    optional = type(None) in members
+    kinds = [m for m in members if m is not type(None)]
+    return kinds[0], optional
+
+
+def _parse_value(name: str, field: dataclasses.Field, text: str):
+    """`text` read as a value of the field's type."""
+    kind, optional = _value_type(field)
     word = text.strip().lower()
     try:
-        if isinstance(default, bool):
+        if optional and word == "none":  # an optional field left at the kind's own value
+            return None
+        if kind is bool:
             if word not in ("true", "false"):
                 raise ValueError
             return word == "true"
-        if isinstance(default, tuple):
-            kind = int if all(isinstance(v, int) for v in default) else float
-            values = tuple(kind(v) for v in text.split(","))
-            if len(values) != len(default):
+        if kind is tuple:
+            element = int if all(isinstance(v, int) for v in field.default) else float
+            values = tuple(element(v) for v in text.split(","))
+            if len(values) != len(field.default):
                 raise ValueError
             return values
-        if default is None:  # an optional number: the kind's own value when none
-            return None if word == "none" else float(text)
-        if isinstance(default, int):
-            return int(text)
-        if isinstance(default, float):
-            return float(text)
+        if kind in (int, float):
+            return kind(text)
         return text
     except ValueError:
-        raise ValueError(f"setting {name}={text!r}: expected {_expected(default)}") from None
+        raise ValueError(f"setting {name}={text!r}: expected {_expected(field)}") from None
 
 
-def _expected(default) -> str:
-    if isinstance(default, bool):
+def _expected(field: dataclasses.Field) -> str:
+    kind, optional = _value_type(field)
+    if kind is bool:
         return "true or false"
-    if isinstance(default, tuple):
-        return f"{len(default)} comma-separated numbers"
-    if default is None:
-        return "a number or none"
-    return "an integer" if isinstance(default, int) else "a number"
+    if kind is tuple:
+        return f"{len(field.default)} comma-separated numbers"
+    return ("an integer" if kind is int else "a number") + (" or none" if optional else "")
 
 
 def parse_settings(assignments) -> dict:
@@ -84,7 +91,7 @@ def parse_settings(assignments) -> dict:
         if not eq:
             raise ValueError(f"setting {text!r} must be NAME=VALUE; valid names: {', '.join(setting_names())}")
         cls, field = _where(name)
-        parsed = _parse_value(name, _fields(cls)[field].default, value)
+        parsed = _parse_value(name, _fields(cls)[field], value)
         if name in settings and settings[name] != parsed:  # neither silently wins
             raise ValueError(f"setting {name} given twice, as {settings[name]!r} and {parsed!r}; give it once")
         settings[name] = parsed
