@@ -1,14 +1,19 @@
 """Cost of a grasp on `native` against objects per bin and against batch size, with a plot.
 
-    python benchmarks/scaling_sweep.py [--grasps 32] [--objects 10,20,30,40,50] [--batches 2,8,32,64]
+    python benchmarks/scaling_sweep.py [--grasps 32] [--objects 10,20,30,40,50,60,70,80] [--batches 2,8,32,64]
+        [--compare "NAME=VALUE ..."] [--name scaling_sweep]
 
-Objects sweep at --batch-for-objects; batch sweep at 40 objects. Writes
-benchmarks/results/scaling_sweep.json and scaling_sweep.png.
+The objects sweep runs at --batch-for-objects, the batch sweep at --n-objects (the
+default fill). --compare also measures every point with those settings (`python -m mogx.collect
+--set`'s names) on top of the defaults, right after the defaults' measurement of the
+same point, so that the machine's drift hits both alike; the plot draws both. Writes
+benchmarks/results/NAME.json and NAME.png.
 """
 
 import argparse
 import json
 import os
+import sys
 import time
 from pathlib import Path
 
@@ -18,15 +23,26 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from _common import RESULTS, add_scene_args, save  # noqa: E402
+from _common import RESULTS, add_scene_args, positive_int, result_name, save  # noqa: E402
 from mogx.models.scene import SceneConfig  # noqa: E402
 from mogx.rollout.config import GraspConfig  # noqa: E402
 from mogx.rollout.engine import GraspEngine  # noqa: E402
+from mogx.rollout.settings import apply_settings, parse_settings  # noqa: E402
 
 
-def measure(kind: str, size: str, n_objects: int, batch: int, grasps: int) -> dict:
-    engine = GraspEngine(SceneConfig(kind, size, n_objects), GraspConfig(), seed=0, backend="native",
-                         batch_size=batch)
+def int_list(text: str) -> list[int]:
+    try:
+        values = [int(v) for v in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a comma-separated list of integers") from None
+    if min(values) < 1:
+        raise argparse.ArgumentTypeError(f"{text!r}: every value must be at least 1")
+    return values
+
+
+def measure(kind: str, size: str, settings: dict, n_objects: int, batch: int, grasps: int) -> dict:
+    grasp, scene = apply_settings(GraspConfig(), SceneConfig(kind, size, n_objects), settings)
+    engine = GraspEngine(scene, grasp, seed=0, backend="native", batch_size=batch)
     engine.run(np.arange(1))  # the jitted policy compiles once per batch shape: not part of the cost
     start = time.perf_counter()
     rows = engine.run(np.arange(grasps))
@@ -34,21 +50,24 @@ def measure(kind: str, size: str, n_objects: int, batch: int, grasps: int) -> di
     steps = int(rows["n_ticks"].sum()) * engine.config.substeps
     return dict(n_objects=n_objects, batch=batch, grasps=grasps, grasps_per_s=grasps / seconds,
                 ms_per_grasp=1000 * seconds / grasps, us_per_step=1e6 * seconds / steps * os.cpu_count(),
-                success_rate=float(rows["success"].mean()))
+                steps_per_grasp=steps / grasps, success_rate=float(rows["success"].mean()))
 
 
-def plot(result: dict, batch_for_objects: int, path: Path) -> None:
+def plot(result: dict, path: Path) -> None:
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
-    a.plot([r["n_objects"] for r in result["objects"]], [r["ms_per_grasp"] for r in result["objects"]], "o-")
-    a.set(xlabel="objects per bin", ylabel="wall ms per grasp", title=f"batch {batch_for_objects}")
-    batches = [r["batch"] for r in result["batches"]]
-    b.semilogx(batches, [r["ms_per_grasp"] for r in result["batches"]], "o-")
-    b.set(xlabel="batch size", ylabel="wall ms per grasp", title="40 objects")
-    b.set_xticks(batches, [str(x) for x in batches])
+    for label, curves in result["settings"].items():
+        a.plot([r["n_objects"] for r in curves["objects"]], [r["ms_per_grasp"] for r in curves["objects"]], "o-",
+               label=label)
+        batches = [r["batch"] for r in curves["batches"]]
+        b.semilogx(batches, [r["ms_per_grasp"] for r in curves["batches"]], "o-", label=label)
+        b.set_xticks(batches, [str(x) for x in batches])
+    a.set(xlabel="objects per bin", ylabel="wall ms per grasp", title=f"batch {result['batch_for_objects']}")
+    b.set(xlabel="batch size", ylabel="wall ms per grasp", title=f"{result['batch_objects']} objects")
     b.minorticks_off()
     for ax in (a, b):
         ax.set_ylim(bottom=0)
         ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
     fig.suptitle(f"native, {result['kind']} {result['size']}, {result['machine']}")
     fig.tight_layout()
     fig.savefig(path, dpi=100)
@@ -57,29 +76,41 @@ def plot(result: dict, batch_for_objects: int, path: Path) -> None:
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     add_scene_args(parser)
-    parser.add_argument("--grasps", type=int, default=32)
-    parser.add_argument("--objects", default="10,20,30,40,50")
-    parser.add_argument("--batches", default="2,8,32,64")
-    parser.add_argument("--batch-for-objects", type=int, default=32)
+    parser.add_argument("--grasps", type=positive_int, default=32)
+    parser.add_argument("--objects", type=int_list, default=[10, 20, 30, 40, 50, 60, 70, 80])
+    parser.add_argument("--batches", type=int_list, default=[2, 8, 32, 64])
+    parser.add_argument("--batch-for-objects", type=positive_int, default=32)
+    parser.add_argument("--compare", default="", metavar="'NAME=VALUE ...'", help="settings measured beside the defaults")
+    parser.add_argument("--name", type=result_name, default="scaling_sweep", help="results: benchmarks/results/NAME.json")
     parser.add_argument("--replot", action="store_true", help="redraw the plot from the saved JSON")
     args = parser.parse_args()
     if args.replot:
-        saved = json.loads((RESULTS / "scaling_sweep.json").read_text())
-        return plot(saved, args.batch_for_objects, RESULTS / "scaling_sweep.png")
-    result = {"machine": f"{os.cpu_count()} CPU threads", "kind": args.kind, "size": args.size,
-              "objects": [], "batches": []}
-    for n in map(int, args.objects.split(",")):
-        row = measure(args.kind, args.size, n, args.batch_for_objects, args.grasps)
-        result["objects"].append(row)
-        print(f"objects {n:3d} batch {args.batch_for_objects:3d}: {row['grasps_per_s']:.2f} grasps/s, "
-              f"{row['us_per_step']:.0f} us per physics step per thread", flush=True)
-    for b in map(int, args.batches.split(",")):
-        row = measure(args.kind, args.size, 40, b, max(args.grasps, b))
-        result["batches"].append(row)
-        print(f"objects  40 batch {b:3d}: {row['grasps_per_s']:.2f} grasps/s, "
-              f"{row['us_per_step']:.0f} us per physics step per thread", flush=True)
-    out = save("scaling_sweep", result, show=False).parent
-    plot(result, args.batch_for_objects, out / "scaling_sweep.png")
+        return plot(json.loads((RESULTS / f"{args.name}.json").read_text()), RESULTS / f"{args.name}.png")
+    labels = {"defaults": {}}
+    try:
+        if args.compare:
+            labels[args.compare] = parse_settings(args.compare.split())
+        for settings in labels.values():
+            apply_settings(GraspConfig(), SceneConfig(args.kind, args.size), settings)
+    except ValueError as error:
+        parser.error(str(error))
+    batch_objects = args.n_objects
+    result = {"command": " ".join(["python", "benchmarks/scaling_sweep.py"] + sys.argv[1:]),
+              "machine": f"{os.cpu_count()} CPU threads", "kind": args.kind, "size": args.size,
+              "batch_for_objects": args.batch_for_objects, "batch_objects": batch_objects,
+              "settings": {label: {"settings": settings, "objects": [], "batches": []}
+                           for label, settings in labels.items()}}
+    points = [("objects", n, args.batch_for_objects, args.grasps) for n in args.objects]
+    points += [("batches", batch_objects, b, max(args.grasps, b)) for b in args.batches]
+    for sweep, n_objects, batch, grasps in points:
+        for label, settings in labels.items():
+            row = measure(args.kind, args.size, settings, n_objects, batch, grasps)
+            result["settings"][label][sweep].append(row)
+            print(f"{label:20.20s} objects {n_objects:3d} batch {batch:3d}: {row['grasps_per_s']:.2f} grasps/s, "
+                  f"{row['us_per_step']:.0f} us per physics step per thread, {row['steps_per_grasp']:.0f} steps a grasp",
+                  flush=True)
+    out = save(args.name, result, show=False)
+    plot(result, out.with_suffix(".png"))
 
 
 if __name__ == "__main__":
