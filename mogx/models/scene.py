@@ -28,6 +28,10 @@ OBJECT_COLLISION = dict(contype=OBJECT_BIT, conaffinity=OBJECT_BIT | HAND_BIT | 
 BIN_COLLISION = dict(contype=BIN_BIT, conaffinity=OBJECT_BIT | HAND_BIT)
 PARK_HEIGHT_M = 0.40  # wrist height that keeps the open hand clear of any pile
 SETTLE_MAX_S = 2.0
+# physics step of every scene and grasp (GraspConfig.timestep_s sets a grasp's). 4 ms would halve
+# the steps at the same grasp outcomes, but piles of tori and peanuts then never come to rest: a few
+# objects wedged where the sloped floor's plates meet chatter at 5 cm/s (tested at 2 ms)
+TIMESTEP_S = 0.002
 SETTLE_SPEED_M_S = 0.02  # a pile is settled when no object moves faster than this
 
 
@@ -88,7 +92,7 @@ class SceneConfig:
     size: str = "large"
     n_objects: int = 50  # the brief's fullest bin: a deeper pile holds more in the hand (measured)
     bin: BinConfig | None = None  # None: the kind's own (default_bin); read it as bin_config
-    timestep_s: float = 0.002
+    timestep_s: float = TIMESTEP_S
     # material and size levers (None: the kind's own, mogx/models/objects.py)
     size_m: float | None = None  # a basic shape's characteristic length instead of its size's
     object_friction: float | None = None  # sliding friction of the objects (MuJoCo takes the larger of a pair's)
@@ -98,10 +102,12 @@ class SceneConfig:
     finger_stall_nm: float = bh.FINGER_STALL_NM  # a finger motor's stall torque, proximal-equivalent
     breakaway_nm: float = bh.BREAKAWAY_NM  # the TorqueSwitch's breakaway: the most the proximal link pushes
     hand_solref_s: float = bh.HAND_SOLREF_S  # contact time constant of the hand's links (s): larger is softer
-    object_condim: int | None = None  # contact dimensionality of the objects, 3, 4 or 6 (None: the kind's own)
-    # of the hand's links: a contact takes the larger of its two geoms' (None: the kind's own, so that
-    # what the hand touches keeps its torsional and rolling friction whatever object_condim is)
-    hand_condim: int | None = 3
+    # Contact dimensionality (1, 3, 4 or 6; None: the kind's own, ObjectModel.kind_condim). A contact
+    # takes the larger of its two geoms', so object_condim=3 with hand_condim=None keeps every
+    # hand-object contact as it is and drops the pile's own torsional and rolling friction (the
+    # levers of benchmarks/README.md, physics cost)
+    object_condim: int | None = None
+    hand_condim: int | None = 3  # MuJoCo's default
     # MuJoCo's constraint solver. MuJoCo C stops at the tolerance long before the iteration caps;
     # MJX needs the line search room to converge to the same answer (measured: 10 line-search
     # steps drift by mm).
@@ -111,7 +117,8 @@ class SceneConfig:
     ls_iterations: int = 50
     tolerance: float = 1e-8  # MuJoCo's default
     # MuJoCo's sleeping islands: a tree whose velocities stay under this for a while is frozen
-    # until a contact with something awake wakes its whole island (None: nothing sleeps)
+    # until a contact with something awake wakes its whole island (None: nothing sleeps). MuJoCo's
+    # default, 0.001 m/s, lets almost nothing in a jostled pile sleep; 0.01 does (the levers)
     sleep_tolerance: float | None = None
 
     def __post_init__(self):

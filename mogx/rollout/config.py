@@ -7,6 +7,8 @@ import dataclasses
 import json
 import math
 
+from mogx.models.scene import TIMESTEP_S
+
 STOP_DISTRIBUTIONS = ("uniform", "geometric")
 
 
@@ -30,7 +32,7 @@ class GraspConfig:
     """The stochastic grasp routine of the paper, with mogx's defaults (docs/rollout.md says why)."""
 
     # physics and control rates
-    timestep_s: float = 0.002
+    timestep_s: float = TIMESTEP_S
     control_tick_s: float = 0.04
     # approach: wrist pose over the bin, relative to the bin centre; an interval (a, a) fixes a value
     x_range_m: tuple = (-0.03, 0.03)
