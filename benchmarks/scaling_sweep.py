@@ -23,21 +23,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from _common import RESULTS, add_scene_args, positive_int, result_name, save  # noqa: E402
+from _common import RESULTS, add_scene_args, positive_int, positive_ints, result_name, save  # noqa: E402
 from mogx.models.scene import SceneConfig  # noqa: E402
 from mogx.rollout.config import GraspConfig  # noqa: E402
 from mogx.rollout.engine import GraspEngine  # noqa: E402
 from mogx.rollout.settings import apply_settings, parse_settings  # noqa: E402
-
-
-def int_list(text: str) -> list[int]:
-    try:
-        values = [int(v) for v in text.split(",")]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a comma-separated list of integers") from None
-    if min(values) < 1:
-        raise argparse.ArgumentTypeError(f"{text!r}: every value must be at least 1")
-    return values
 
 
 def measure(kind: str, size: str, settings: dict, n_objects: int, batch: int, grasps: int) -> dict:
@@ -77,15 +67,19 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     add_scene_args(parser)
     parser.add_argument("--grasps", type=positive_int, default=32)
-    parser.add_argument("--objects", type=int_list, default=[10, 20, 30, 40, 50, 60, 70, 80])
-    parser.add_argument("--batches", type=int_list, default=[2, 8, 32, 64])
+    parser.add_argument("--objects", type=positive_ints, default=[10, 20, 30, 40, 50, 60, 70, 80])
+    parser.add_argument("--batches", type=positive_ints, default=[2, 8, 32, 64])
     parser.add_argument("--batch-for-objects", type=positive_int, default=32)
     parser.add_argument("--compare", default="", metavar="'NAME=VALUE ...'", help="settings measured beside the defaults")
     parser.add_argument("--name", type=result_name, default="scaling_sweep", help="results: benchmarks/results/NAME.json")
     parser.add_argument("--replot", action="store_true", help="redraw the plot from the saved JSON")
     args = parser.parse_args()
     if args.replot:
-        return plot(json.loads((RESULTS / f"{args.name}.json").read_text()), RESULTS / f"{args.name}.png")
+        saved = json.loads((RESULTS / f"{args.name}.json").read_text())
+        if "settings" not in saved:  # written before --compare: one setting, batch sweep at 40 objects
+            saved.update(settings={"defaults": {"objects": saved["objects"], "batches": saved["batches"]}},
+                         batch_for_objects=args.batch_for_objects, batch_objects=40)
+        return plot(saved, RESULTS / f"{args.name}.png")
     labels = {"defaults": {}}
     try:
         if args.compare:

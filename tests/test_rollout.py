@@ -85,6 +85,18 @@ def test_native_outcomes_do_not_depend_on_batch(engine):
     assert not by_four["diverged"].any()
 
 
+def test_sleeping_outcomes_do_not_depend_on_batch():
+    """With sleeping islands on, a reused slot must not carry its last grasp's sleeping trees."""
+    scene = dataclasses.replace(SMALL_SCENE, sleep_tolerance=0.01)
+    ids = np.arange(5)
+    by_two = GraspEngine(scene, SHORT, seed=7, backend="native", batch_size=2)
+    assert by_two.model.opt.enableflags & mujoco.mjtEnableBit.mjENBL_SLEEP
+    a = by_two.run(ids)
+    b = GraspEngine(scene, SHORT, seed=7, backend="native", batch_size=5).run(ids[::-1])
+    for i in ids:
+        _assert_rows_equal(a, i, b, len(ids) - 1 - i)
+
+
 def test_early_end_changes_no_outcome():
     """Ending a grasp once nothing can be held saves ticks of empty grasps only: the same ids
     run to their t_end give the same held sets and thrown counts, and holding grasps run in full.

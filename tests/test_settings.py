@@ -141,11 +141,8 @@ def test_solver_settings_reach_the_compiled_model_and_bad_ones_name_the_choices(
             apply_settings(GraspConfig(), SceneConfig(), parse_settings([text]))
     with pytest.raises(ValueError, match="native backend only"):
         GraspEngine(SceneConfig("sphere", "large", 4, solver="pgs"), backend="mjx")
-    engines = [GraspEngine(SceneConfig("sphere", "large", 4, sleep_tolerance=0.01), GraspConfig(n_piles=1), backend=b)
-               for b in ("native", "mjx")]  # MJX has no sleeping islands
-    assert engines[0].model.opt.enableflags & mujoco.mjtEnableBit.mjENBL_SLEEP
-    assert not engines[1].model.opt.enableflags & mujoco.mjtEnableBit.mjENBL_SLEEP
-    assert engines[1].scene.sleep_tolerance is None
+    with pytest.raises(ValueError, match="native backend only"):  # MJX has no sleeping islands
+        GraspEngine(SceneConfig("sphere", "large", 4, sleep_tolerance=0.01), backend="mjx")
 
 
 def test_a_setting_given_twice_needs_one_value():

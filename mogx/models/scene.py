@@ -22,15 +22,14 @@ from mogx.models.objects import ObjectModel, add_object, check_size, object_mode
 N_OBJECTS_RANGE = (1, 200)
 SOLVERS = {"newton": mujoco.mjtSolver.mjSOL_NEWTON, "cg": mujoco.mjtSolver.mjSOL_CG, "pgs": mujoco.mjtSolver.mjSOL_PGS}
 CONES = {"pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL, "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC}
-OBJECT_CONDIMS = (None, 1, 3, 4, 6)
-HAND_CONDIMS = (None, 1, 3, 4, 6)
+CONDIMS = (None, 1, 3, 4, 6)  # of object_condim and hand_condim; None: the kind's own
 OBJECT_COLLISION = dict(contype=OBJECT_BIT, conaffinity=OBJECT_BIT | HAND_BIT | BIN_BIT)
 BIN_COLLISION = dict(contype=BIN_BIT, conaffinity=OBJECT_BIT | HAND_BIT)
 PARK_HEIGHT_M = 0.40  # wrist height that keeps the open hand clear of any pile
 SETTLE_MAX_S = 2.0
 # physics step of every scene and grasp (GraspConfig.timestep_s sets a grasp's). 4 ms would halve
-# the steps at the same grasp outcomes, but piles of tori and peanuts then never come to rest: a few
-# objects wedged where the sloped floor's plates meet chatter at 5 cm/s (tested at 2 ms)
+# the steps at the same grasp outcomes, but piles of tori and peanuts then never come to rest on the
+# sloped floor (benchmarks/README.md, physics cost; tests/test_models.py checks every pile settles)
 TIMESTEP_S = 0.002
 SETTLE_SPEED_M_S = 0.02  # a pile is settled when no object moves faster than this
 
@@ -137,8 +136,8 @@ class SceneConfig:
             raise ValueError(f"SceneConfig.breakaway_nm ({self.breakaway_nm:.4g}) must be at most finger_stall_nm "
                              f"({self.finger_stall_nm}), so that a stopped proximal link lets the distal close; "
                              f"set both (the defaults: {bh.FINGER_STALL_NM} and {bh.BREAKAWAY_NM:.4g} N m)")
-        for name, choices in (("solver", SOLVERS), ("cone", CONES), ("object_condim", OBJECT_CONDIMS),
-                              ("hand_condim", HAND_CONDIMS)):
+        for name, choices in (("solver", SOLVERS), ("cone", CONES), ("object_condim", CONDIMS),
+                              ("hand_condim", CONDIMS)):
             if getattr(self, name) not in choices:
                 raise ValueError(f"SceneConfig.{name} must be one of {', '.join(map(str, choices))}, "
                                  f"got {getattr(self, name)!r}")
@@ -162,11 +161,6 @@ class SceneConfig:
         """The bin of this scene: `bin`, or the kind and size's own. Read, not stored, so that a
         scene replaced with another kind or size gets that one's bin."""
         return default_bin(self.kind, self.size) if self.bin is None else self.bin
-
-    @property
-    def hand_condim_resolved(self) -> int:
-        """hand_condim, or the object kind's own where it is None."""
-        return self.object().kind_condim if self.hand_condim is None else self.hand_condim
 
     def object(self) -> ObjectModel:
         """The object of this scene, with its material levers applied."""
@@ -231,10 +225,11 @@ def build_spec(config: SceneConfig) -> mujoco.MjSpec:
     spec.worldbody.add_light(pos=[0, -0.3, 1.2], dir=[0, 0.25, -1], diffuse=[0.8, 0.8, 0.8])
     spec.worldbody.add_camera(name="side", pos=[0.45, -0.5, 0.5], xyaxes=[0.743, 0.669, 0, -0.329, 0.366, 0.871])
     _add_bin(spec, config.bin_config)
+    model = config.object()
     add_barrett_hand(spec, friction=config.hand_friction, push_limit_n=config.wrist_push_n,
                      finger_stall_nm=config.finger_stall_nm, breakaway_nm=config.breakaway_nm,
-                     solref_s=config.hand_solref_s, condim=config.hand_condim_resolved)
-    model = config.object()
+                     solref_s=config.hand_solref_s,
+                     condim=model.kind_condim if config.hand_condim is None else config.hand_condim)
     for i in range(config.n_objects):
         add_object(spec, model, i, pos=[0, 0, 1 + i], quat=[1, 0, 0, 0], collision=OBJECT_COLLISION)
     spec.add_key(name="home")  # the parked hand; its values are set by home_spec

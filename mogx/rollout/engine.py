@@ -56,9 +56,9 @@ class GraspEngine:
         if self.backend != "native" and scene.solver == "pgs":
             raise ValueError(f"solver 'pgs' runs on the native backend only; MJX solves with newton or cg "
                              f"(backend {self.backend!r})")
-        if self.backend != "native":  # MJX has no sleeping islands: it steps every body (and so
-            # settles its piles with every body awake: they differ from native's by the sleeping)
-            self.scene = dataclasses.replace(self.scene, sleep_tolerance=None)
+        if self.backend != "native" and scene.sleep_tolerance is not None:
+            raise ValueError(f"sleep_tolerance={scene.sleep_tolerance} runs on the native backend only; MJX has "
+                             f"no sleeping islands (backend {self.backend!r}): leave it none")
         self.model = compile_scene(self.scene)
         self.layout = SceneLayout.of(self.model, self.scene, config.preshape_rad)
         self.piles = settled_piles(self.model, self.scene, pile_seeds(self.seed, config.n_piles))
