@@ -9,6 +9,7 @@ from mujoco import mjx
 
 from mogx.models.objects import OBJECT_KINDS, sizes_of
 from mogx.models.scene import BinConfig, SceneConfig, compile_scene, settled_piles
+from mogx.rollout.engine import backend_scene
 
 
 @pytest.mark.parametrize("kind,size", [(k, s) for k in OBJECT_KINDS for s in sizes_of(k)])
@@ -21,7 +22,8 @@ def test_every_scene_goes_through_put_model(kind, size):
 def test_mjx_steps_agree_with_mujoco_c(kind):
     # a flat-floored bin: objects resting on the floor plane, away from the creases where
     # the sloped floor's plates meet (there float32 MJX and float64 C part within steps)
-    config = SceneConfig(kind=kind, size="large", n_objects=3, bin=BinConfig(slope_deg=0.0))
+    # on the defaults as MJX runs them (awake: MJX has no sleeping islands)
+    config = backend_scene(SceneConfig(kind=kind, size="large", n_objects=3, bin=BinConfig(slope_deg=0.0)), "mjx")
     model = compile_scene(config)
     qpos = settled_piles(model, config, [0])[0]
     data = mujoco.MjData(model)

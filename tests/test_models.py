@@ -10,7 +10,7 @@ import pytest
 
 from mogx.models import barrett_constants as bh
 from mogx.models.barrett import hand_spec
-from mogx.models.objects import OBJECT_KINDS, object_model, sizes_of
+from mogx.models.objects import OBJECT_KINDS, Part, add_object, object_model, sizes_of
 from mogx.models.scene import SceneConfig, BinConfig, compile_scene, objects_in_bin, settle, object_qpos_slice
 
 
@@ -145,6 +145,39 @@ def test_torqueswitch_breakaway_keeps_distal_closing():
     depth = [c.dist for c in data.contact[: data.ncon] if post in (c.geom1, c.geom2)]
     assert depth and min(depth) > -0.003
     assert data.warning.number.sum() == 0
+
+
+@pytest.mark.parametrize("shape,slope_deg", [("ridged", BinConfig().slope_deg), ("ridged", 28.0), ("ridged", 32.0),
+                                             ("capsule", BinConfig().slope_deg)])
+def test_a_peanut_rests_on_the_bin_slope_where_a_smooth_capsule_rolls(shape, slope_deg):
+    """Statics with no rolling friction at all (condim 3, the pile's contacts under object_condim=3):
+    a body of n long faces laid on a face rests while tan(slope) <= tan(pi / n) (and <= mu); a
+    smooth capsule rolls down any slope."""
+    slope = np.deg2rad(slope_deg)
+    peanut = dataclasses.replace(object_model("peanut", "real"), condim_override=3)
+    vertices = peanut.parts[0].vertices
+    ridges = int((vertices[:, 2] == vertices[:, 2].max()).sum())
+    radius = np.linalg.norm(vertices[:, :2], axis=1).max()
+    lying_m = radius * np.cos(np.pi / ridges)  # its axis above a face
+    if shape == "capsule":
+        peanut = dataclasses.replace(peanut, parts=(Part(mujoco.mjtGeom.mjGEOM_CAPSULE, (radius, 0.0085, 0)),))
+        lying_m = radius
+    rests = shape == "ridged" and np.tan(slope) <= min(np.tan(np.pi / ridges), peanut.friction)
+    spec = mujoco.MjSpec()
+    spec.option.timestep = 0.004
+    tilt = np.array([np.cos(slope / 2), np.sin(slope / 2), 0, 0])  # about x: the fall line runs along y
+    spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[1, 1, 0.01], quat=tilt)
+    level, laid = np.zeros(4), np.zeros(4)  # its long axis (z) along x, then a face (not a ridge) down
+    mujoco.mju_mulQuat(level, tilt, [np.cos(np.pi / 4), 0, np.sin(np.pi / 4), 0])
+    mujoco.mju_mulQuat(laid, level, [np.cos(np.pi / ridges / 2), 0, 0, np.sin(np.pi / ridges / 2)])
+    normal = np.array([0, -np.sin(slope), np.cos(slope)])
+    add_object(spec, peanut, 0, pos=normal * lying_m, quat=laid, collision={})
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    for _ in range(250):  # 1 s
+        mujoco.mj_step(model, data)
+    speed_m_s = np.linalg.norm(data.qvel[:3])
+    assert (speed_m_s < 0.01) if rests else (speed_m_s > 0.5), speed_m_s  # soft contacts creep a few mm/s
 
 
 @pytest.mark.parametrize("kind,size", [(k, s) for k in OBJECT_KINDS for s in sizes_of(k)])

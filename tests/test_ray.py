@@ -306,8 +306,8 @@ def test_driver_killed_then_run_again_keeps_the_finished_shards(cluster, referen
 @needs_ray
 def test_successes_goal_on_ray_local_stops_at_the_nth_success_as_one_process(tmp_path):
     """Shards of one grasp run ahead of the first success on two CPUs; the surplus is cut.
-    (Seed 5 on the tiny pile: the first success is the second grasp.)"""
-    goal = ["--seed", "5", "--successes", "1", "--max-attempts", "8"]
+    (Seed 6 on the tiny pile: the first success is the sixth grasp.)"""
+    goal = ["--seed", "6", "--successes", "1", "--max-attempts", "8"]
     _collect(*goal, "--batch", "4", "--out", str(tmp_path / "one"))
     _collect(*goal, "--ray", "local", "--shard", "1", "--out", str(tmp_path / "ray"))
     one, ray = _rows(tmp_path / "one"), _rows(tmp_path / "ray")

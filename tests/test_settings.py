@@ -121,28 +121,34 @@ def test_solver_settings_reach_the_compiled_model_and_bad_ones_name_the_choices(
     from mogx.rollout.engine import GraspEngine
 
     _, scene = apply_settings(GraspConfig(), SceneConfig("sphere", "large", 4), parse_settings(
-        ["solver=cg", "cone=elliptic", "solver_iterations=20", "ls_iterations=10", "tolerance=1e-6", "object_condim=3",
-         "hand_condim=6", "sleep_tolerance=0.01"]))
+        ["solver=cg", "cone=elliptic", "solver_iterations=20", "ls_iterations=10", "tolerance=1e-6", "object_condim=4",
+         "hand_condim=6", "bin_condim=none", "sleep_tolerance=0.05"]))
     model = compile_scene(scene)
-    assert model.opt.enableflags & mujoco.mjtEnableBit.mjENBL_SLEEP and model.opt.sleep_tolerance == 0.01
+    assert model.opt.enableflags & mujoco.mjtEnableBit.mjENBL_SLEEP and model.opt.sleep_tolerance == 0.05
     hand = model.geom_contype == model.geom_contype[model.geom("bh_palm_geom").id]
     assert set(model.geom_condim[hand]) == {6}
     assert (model.opt.solver, model.opt.cone) == (mujoco.mjtSolver.mjSOL_CG, mujoco.mjtCone.mjCONE_ELLIPTIC)
     assert (model.opt.iterations, model.opt.ls_iterations, model.opt.tolerance) == (20, 10, 1e-6)
     objects = model.geom_contype == model.geom_contype[model.geom("obj_000_g0").id]
-    assert set(model.geom_condim[objects]) == {3}
-    plain = compile_scene(SceneConfig("sphere", "large", 4))  # round objects roll: condim 6 by default
-    assert set(plain.geom_condim[objects]) == {6} and plain.opt.solver == mujoco.mjtSolver.mjSOL_NEWTON
-    assert set(plain.geom_condim[hand]) == {3} and not plain.opt.enableflags & mujoco.mjtEnableBit.mjENBL_SLEEP
+    assert set(model.geom_condim[objects]) == {4}
+    bin_geoms = model.geom_contype == model.geom_contype[model.geom("bin_slope0").id]
+    assert set(model.geom_condim[bin_geoms]) == {6}  # none: the spheres' own, so they keep rolling resistance
+    # the defaults: the pile's contacts slide only; the hand's are the kind's own (round objects roll: 6)
+    plain = compile_scene(SceneConfig("sphere", "large", 4))
+    assert set(plain.geom_condim[objects]) == set(plain.geom_condim[bin_geoms]) == {3}
+    assert set(plain.geom_condim[hand]) == {6} and plain.opt.solver == mujoco.mjtSolver.mjSOL_NEWTON
+    assert plain.opt.enableflags & mujoco.mjtEnableBit.mjENBL_SLEEP and plain.opt.timestep == 0.004
     for text, choices in (("solver=lu", "newton, cg, pgs"), ("cone=round", "pyramidal, elliptic"),
                           ("object_condim=5", "None, 1, 3, 4, 6"), ("hand_condim=2", "None, 1, 3, 4, 6"),
+                          ("bin_condim=0", "None, 1, 3, 4, 6"),
                           ("sleep_tolerance=0", r"None or in \(0, 1\]")):
         with pytest.raises(ValueError, match=choices):
             apply_settings(GraspConfig(), SceneConfig(), parse_settings([text]))
     with pytest.raises(ValueError, match="native backend only"):
         GraspEngine(SceneConfig("sphere", "large", 4, solver="pgs"), backend="mjx")
-    with pytest.raises(ValueError, match="native backend only"):  # MJX has no sleeping islands
-        GraspEngine(SceneConfig("sphere", "large", 4, sleep_tolerance=0.01), backend="mjx")
+    awake = GraspEngine(SceneConfig("sphere", "large", 4, sleep_tolerance=0.01), backend="mjx")
+    assert awake.scene.sleep_tolerance is None  # MJX has no sleeping islands
+    assert not awake.model.opt.enableflags & mujoco.mjtEnableBit.mjENBL_SLEEP
 
 
 def test_a_setting_given_twice_needs_one_value():

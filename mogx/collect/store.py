@@ -29,6 +29,7 @@ from mogx.collect.run import RunConfig, stream_base
 from mogx.dataset import FILE_NAME
 from mogx.models.scene import scene_xml
 from mogx.rollout import record
+from mogx.rollout.engine import backend_scene
 from mogx.rollout.record import SCHEMA_VERSION
 
 LAYOUT = 2  # of DIR: parts named by their grasp ids, listed in the run state (1: one per batch, in order)
@@ -274,7 +275,8 @@ class Store:
         for i in sorted({p.stream for p in parts}):
             kind, size = self.run.streams[i]
             if f"{kind}_{size}" not in self.models:
-                self.models[f"{kind}_{size}"] = scene_xml(self.run.stream_configs(kind, size)[1])
+                scene = backend_scene(self.run.stream_configs(kind, size)[1], self.attrs["backend"])
+                self.models[f"{kind}_{size}"] = scene_xml(scene)  # the model the grasps ran on
         write_index(self.out, [(self._path(p), p.count, *self.run.streams[p.stream]) for p in parts], self.attrs,
                     self.models, self.run.n_objects)
 

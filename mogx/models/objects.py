@@ -28,7 +28,7 @@ BASIC_SIZES_M = {"small": 0.025, "large": 0.032}  # docs/models.md says why
 EVERYDAY_SIZE = "real"
 PLASTIC_DENSITY = 900.0
 PLASTIC_FRICTION = 0.7
-ROLLING_KINDS = ("sphere", "cone", "cylinder", "torus", "ping_pong_ball", "peanut")
+ROLLING_KINDS = ("sphere", "cone", "cylinder", "torus", "ping_pong_ball")
 # Rolling resistance: torque = coefficient (m) * normal force; c_rr ~ 0.03 of a 16 mm radius
 # (plastic on a cardboard-like bin floor).
 ROLLING_FRICTION_M = 5e-4
@@ -119,6 +119,18 @@ def strawberry_vertices(length: float, radius: float) -> np.ndarray:
     return np.concatenate(rings + [[[0.0, 0.0, -0.5 * length]]])
 
 
+def peanut_vertices(length: float, radius: float, ridges: int = 6) -> np.ndarray:
+    """A peanut in its shell, along z: `ridges` long flat faces tapering to blunt ends (4 rings,
+    24 points). A real pod's netted, waisted, often bent shell does not roll as a smooth capsule
+    does: the capsule rolls down any slope its rolling friction cannot hold, and under the default
+    object_condim=3 (no rolling friction in the pile) the capsule this replaced (session 9) left
+    piles on the bin floor's 18 deg still moving after 2 s at the 4 ms step. A body of n faces rests on a face while tan(slope) <= tan(pi / n): 30 deg for 6
+    (tests/test_models.py)."""
+    straight, end = length / 2 - radius, length / 2 - 0.3 * radius
+    rings = [_ring(f * radius, z, ridges) for f, z in [(0.55, -end), (1.0, -straight), (1.0, straight), (0.55, end)]]
+    return np.concatenate(rings)
+
+
 def _mesh(vertices: np.ndarray) -> Part:
     return Part(type=mujoco.mjtGeom.mjGEOM_MESH, vertices=np.asarray(vertices, float))
 
@@ -192,7 +204,7 @@ def _everyday(kind: str) -> ObjectModel:
                   Part(g.mjGEOM_MESH, pos=(0, 0, 0.0165), vertices=prism_vertices(0.0075, 0.0053, 6))),
                  0.021, 0.4, 0.025, (0.004, 1.0), (0.6, 0.6, 0.65, 1)),
         # peanut in its shell: about 30 x 13 mm, 1.5 g
-        "peanut": ((Part(g.mjGEOM_CAPSULE, (0.0065, 0.0085, 0), (0, 0, 0), (0.7071068, 0, 0.7071068, 0)),),
+        "peanut": ((_mesh(peanut_vertices(0.030, 0.0065)),),
                    0.0015, 0.7, 0.016, (0.004, 1.0), (0.8, 0.65, 0.4, 1)),
     }
     parts, mass, friction, radius, solref, rgba = table[kind]

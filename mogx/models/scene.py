@@ -22,15 +22,15 @@ from mogx.models.objects import ObjectModel, add_object, check_size, object_mode
 N_OBJECTS_RANGE = (1, 200)
 SOLVERS = {"newton": mujoco.mjtSolver.mjSOL_NEWTON, "cg": mujoco.mjtSolver.mjSOL_CG, "pgs": mujoco.mjtSolver.mjSOL_PGS}
 CONES = {"pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL, "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC}
-CONDIMS = (None, 1, 3, 4, 6)  # of object_condim and hand_condim; None: the kind's own
+CONDIMS = (None, 1, 3, 4, 6)  # of object_condim, hand_condim and bin_condim; None: the kind's own
 OBJECT_COLLISION = dict(contype=OBJECT_BIT, conaffinity=OBJECT_BIT | HAND_BIT | BIN_BIT)
 BIN_COLLISION = dict(contype=BIN_BIT, conaffinity=OBJECT_BIT | HAND_BIT)
 PARK_HEIGHT_M = 0.40  # wrist height that keeps the open hand clear of any pile
 SETTLE_MAX_S = 2.0
-# physics step of every scene and grasp (GraspConfig.timestep_s sets a grasp's). 4 ms would halve
-# the steps at the same grasp outcomes, but piles of tori and peanuts then never come to rest on the
-# sloped floor (benchmarks/README.md, physics cost; tests/test_models.py checks every pile settles)
-TIMESTEP_S = 0.002
+# physics step of every scene and grasp (GraspConfig.timestep_s sets a grasp's): 4 ms, with the
+# contact and sleeping defaults below, gives the 2 ms step's outcomes (benchmarks/README.md,
+# physics cost; tests/test_models.py checks every pile settles)
+TIMESTEP_S = 0.004
 SETTLE_SPEED_M_S = 0.02  # a pile is settled when no object moves faster than this
 
 
@@ -102,11 +102,13 @@ class SceneConfig:
     breakaway_nm: float = bh.BREAKAWAY_NM  # the TorqueSwitch's breakaway: the most the proximal link pushes
     hand_solref_s: float = bh.HAND_SOLREF_S  # contact time constant of the hand's links (s): larger is softer
     # Contact dimensionality (1, 3, 4 or 6; None: the kind's own, ObjectModel.kind_condim). A contact
-    # takes the larger of its two geoms', so object_condim=3 with hand_condim=None keeps every
-    # hand-object contact as it is and drops the pile's own torsional and rolling friction (the
-    # levers of benchmarks/README.md, physics cost)
-    object_condim: int | None = None
-    hand_condim: int | None = 3  # MuJoCo's default
+    # takes the larger of its two geoms', so the defaults, object_condim=3 with hand_condim=None,
+    # keep every hand-object contact the kind's own and drop the torsional and rolling friction
+    # of the pile's contacts among its objects and with the bin (the levers of benchmarks/README.md,
+    # physics cost); bin_condim=None would keep them against the bin
+    object_condim: int | None = 3
+    hand_condim: int | None = None
+    bin_condim: int | None = 3  # MuJoCo's default
     # MuJoCo's constraint solver. MuJoCo C stops at the tolerance long before the iteration caps;
     # MJX needs the line search room to converge to the same answer (measured: 10 line-search
     # steps drift by mm).
@@ -117,8 +119,9 @@ class SceneConfig:
     tolerance: float = 1e-8  # MuJoCo's default
     # MuJoCo's sleeping islands: a tree whose velocities stay under this for a while is frozen
     # until a contact with something awake wakes its whole island (None: nothing sleeps). MuJoCo's
-    # default, 0.001 m/s, lets almost nothing in a jostled pile sleep; 0.01 does (the levers)
-    sleep_tolerance: float | None = None
+    # default, 0.001 m/s, lets almost nothing in a jostled pile sleep; 0.01 does (the levers).
+    # MJX has no sleeping islands: its backends run the scene awake (rollout.engine.backend_scene)
+    sleep_tolerance: float | None = 0.01
 
     def __post_init__(self):
         check_size(self.kind, self.size)
@@ -137,7 +140,7 @@ class SceneConfig:
                              f"({self.finger_stall_nm}), so that a stopped proximal link lets the distal close; "
                              f"set both (the defaults: {bh.FINGER_STALL_NM} and {bh.BREAKAWAY_NM:.4g} N m)")
         for name, choices in (("solver", SOLVERS), ("cone", CONES), ("object_condim", CONDIMS),
-                              ("hand_condim", CONDIMS)):
+                              ("hand_condim", CONDIMS), ("bin_condim", CONDIMS)):
             if getattr(self, name) not in choices:
                 raise ValueError(f"SceneConfig.{name} must be one of {', '.join(map(str, choices))}, "
                                  f"got {getattr(self, name)!r}")
@@ -179,14 +182,15 @@ def object_body_names(n_objects: int) -> list[str]:
     return [f"obj_{i:03d}" for i in range(n_objects)]
 
 
-def _add_bin(spec: mujoco.MjSpec, b: BinConfig) -> None:
+def _add_bin(spec: mujoco.MjSpec, b: BinConfig, condim: int) -> None:
+    collision = dict(BIN_COLLISION, condim=condim)
     spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[1, 1, 0.05],
-                            rgba=(0.8, 0.8, 0.8, 1), **BIN_COLLISION)
+                            rgba=(0.8, 0.8, 0.8, 1), **collision)
     h, t, w = b.wall_height_m / 2, b.wall_thickness_m / 2, b.inner_m / 2
     for i, (x, y, sx, sy) in enumerate([(w + t, 0, t, w + 2 * t), (-w - t, 0, t, w + 2 * t),
                                         (0, w + t, w, t), (0, -w - t, w, t)]):
         spec.worldbody.add_geom(name=f"bin_wall{i}", type=mujoco.mjtGeom.mjGEOM_BOX, pos=[x, y, h],
-                                size=[sx, sy, h], rgba=(0.55, 0.4, 0.3, 1), **BIN_COLLISION)
+                                size=[sx, sy, h], rgba=(0.55, 0.4, 0.3, 1), **collision)
     if b.slope_deg == 0 or b.flat_m >= b.inner_m:
         return
     # four plates rising from the flat centre to the walls; their top faces meet the floor
@@ -200,7 +204,7 @@ def _add_bin(spec: mujoco.MjSpec, b: BinConfig) -> None:
         mujoco.mju_mulQuat(quat, [np.cos(yaw / 2), 0, 0, np.sin(yaw / 2)], [np.cos(-slope / 2), 0, np.sin(-slope / 2), 0])
         spec.worldbody.add_geom(name=f"bin_slope{i}", type=mujoco.mjtGeom.mjGEOM_BOX, pos=rz @ center, quat=quat,
                                 size=[run / np.cos(slope) / 2, w, half_thick], rgba=(0.6, 0.45, 0.33, 1),
-                                **BIN_COLLISION)
+                                **collision)
 
 
 def build_spec(config: SceneConfig) -> mujoco.MjSpec:
@@ -224,8 +228,8 @@ def build_spec(config: SceneConfig) -> mujoco.MjSpec:
     spec.stat.extent, spec.stat.center, spec.stat.meansize = 0.8, [0, 0, 0.2], 0.02
     spec.worldbody.add_light(pos=[0, -0.3, 1.2], dir=[0, 0.25, -1], diffuse=[0.8, 0.8, 0.8])
     spec.worldbody.add_camera(name="side", pos=[0.45, -0.5, 0.5], xyaxes=[0.743, 0.669, 0, -0.329, 0.366, 0.871])
-    _add_bin(spec, config.bin_config)
     model = config.object()
+    _add_bin(spec, config.bin_config, condim=model.kind_condim if config.bin_condim is None else config.bin_condim)
     add_barrett_hand(spec, friction=config.hand_friction, push_limit_n=config.wrist_push_n,
                      finger_stall_nm=config.finger_stall_nm, breakaway_nm=config.breakaway_nm,
                      solref_s=config.hand_solref_s,

@@ -42,7 +42,7 @@ class GraspConfig:
     preshape_rad: float = 0.9  # finger flexion while approaching: an open claw that blocks can enter (measured best)
     # descent: the palm is aimed this far below the pile's top (the wrist force bounds the push)
     depth_range_m: tuple = (0.05, 0.09)
-    descend_speed_m_s: float = 0.15
+    descend_speed_m_s: float = 0.3
     close_lead_ticks: int = 0  # the closing starts this many ticks before the wrist target reaches its goal
     wiggle_m: float = 0.0  # radius of a circle the wrist target stirs through during descent and closing
     wiggle_period_s: float = 0.5
@@ -54,7 +54,7 @@ class GraspConfig:
     stop_ticks: tuple = (25, 60)  # uniform: [a, b]; geometric: a + Geom(1/(b - a)) capped at b
     # lift and hold
     lift_height_m: float = 0.15  # palm above the bin's rim at the end of the lift
-    lift_speed_m_s: float = 0.3
+    lift_speed_m_s: float = 0.6
     hold_s: float = 0.4
     # evaluation
     held_margin_m: float = 0.02  # a held object's centre is this far above the rim

@@ -41,6 +41,12 @@ def resolve_backend(backend: str) -> str:
     return backend
 
 
+def backend_scene(scene: SceneConfig, backend: str) -> SceneConfig:
+    """The scene as `backend` simulates it. MJX has no sleeping islands, so its scenes stay
+    awake; sleeping changes no outcome that benchmarks/fidelity.py tests (benchmarks/README.md)."""
+    return scene if backend == "native" else dataclasses.replace(scene, sleep_tolerance=None)
+
+
 def pile_seeds(seed: int, n_piles: int) -> list[int]:
     return [seed * 10_000 + i for i in range(n_piles)]
 
@@ -50,15 +56,12 @@ class GraspEngine:
                  backend: str = "auto", batch_size: int = 64, nthread: int = 0):
         if not (isinstance(batch_size, int) and 1 <= batch_size <= 65536):
             raise ValueError(f"batch_size must be an integer in [1, 65536], got {batch_size!r}")
-        self.scene = dataclasses.replace(scene, timestep_s=config.timestep_s)
-        self.config, self.seed, self.batch_size, self.nthread = config, int(seed), batch_size, nthread
         self.backend = resolve_backend(backend)
+        self.scene = backend_scene(dataclasses.replace(scene, timestep_s=config.timestep_s), self.backend)
+        self.config, self.seed, self.batch_size, self.nthread = config, int(seed), batch_size, nthread
         if self.backend != "native" and scene.solver == "pgs":
             raise ValueError(f"solver 'pgs' runs on the native backend only; MJX solves with newton or cg "
                              f"(backend {self.backend!r})")
-        if self.backend != "native" and scene.sleep_tolerance is not None:
-            raise ValueError(f"sleep_tolerance={scene.sleep_tolerance} runs on the native backend only; MJX has "
-                             f"no sleeping islands (backend {self.backend!r}): leave it none")
         self.model = compile_scene(self.scene)
         self.layout = SceneLayout.of(self.model, self.scene, config.preshape_rad)
         self.piles = settled_piles(self.model, self.scene, pile_seeds(self.seed, config.n_piles))
