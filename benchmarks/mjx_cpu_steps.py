@@ -4,7 +4,8 @@
 
 The states: grasps' starting states (the settled pile, the hand above it, its
 controls), B of them. MJX: jit(vmap(scan of --steps mjx.step)), timed after its
-compile; C: mujoco.rollout on all threads, same states and controls, same steps.
+compile; C: mujoco.rollout on all threads, same states and controls, same steps, the same
+awake model (MJX has no sleeping islands; native sleeps, so it runs faster than C here).
 A grasp costs the same number of steps on both (mjx runs every grasp of a batch
 to the longest one's end, so its grasp throughput is this ratio or a little
 less). --caps also times MJX with its contact slots capped (the custom numerics
@@ -28,9 +29,9 @@ import numpy as np
 from mujoco import mjx
 
 from _common import add_scene_args, positive_int, save
-from mogx.models.scene import SceneConfig, home_spec
+from mogx.models.scene import SceneConfig, compile_scene, home_spec
 from mogx.rollout.config import GraspConfig
-from mogx.rollout.engine import GraspEngine, resolve_backend
+from mogx.rollout.engine import GraspEngine, backend_scene, resolve_backend
 from mogx.rollout import mjx_backend
 from mogx.rollout.mjx_backend import use_compilation_cache
 
@@ -51,12 +52,15 @@ def main():
             parser.error(str(error))
     use_compilation_cache()
     engine = GraspEngine(SceneConfig(args.kind, args.size, args.n_objects), GraspConfig(), seed=0, backend="native")
-    model = engine.model
+    # C and MJX on the scene as MJX runs it: awake (native's sleeping islands would freeze in C
+    # what MJX moves, and its difference from C would measure that, not MJX)
+    awake = backend_scene(engine.scene, "mjx")
+    model = compile_scene(awake)
     _, plan, schedule = engine.plan(np.arange(args.batch))
     starts = [engine.initial_state(g, plan, schedule) for g in range(args.batch)]
     qpos, ctrl = np.stack([s[0] for s in starts]), np.stack([s[1] for s in starts])
 
-    mjx_runs = {cap: _time_mjx(_capped(engine.scene, cap) if cap != "none" else model, qpos, ctrl, args.steps)
+    mjx_runs = {cap: _time_mjx(_capped(awake, cap) if cap != "none" else model, qpos, ctrl, args.steps)
                 for cap in args.caps}
     if args.warp:
         mjx_runs["warp"] = _time_mjx(model, qpos, ctrl, args.steps, warp_sizes=mjx_backend.warp_sizes(engine))

@@ -14,6 +14,7 @@ import argparse
 import json
 import os
 import sys
+import textwrap
 import time
 from pathlib import Path
 
@@ -44,8 +45,12 @@ def measure(kind: str, size: str, settings: dict, n_objects: int, batch: int, gr
 
 
 def plot(result: dict, path: Path) -> None:
-    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
-    for label, curves in result["settings"].items():
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4.6))
+    captions = []
+    for setting, curves in result["settings"].items():
+        label = setting if setting == "defaults" else "compared"  # a settings string is too long for a legend
+        if label != setting:
+            captions.append(textwrap.fill(f"compared: {setting}", 130))
         a.plot([r["n_objects"] for r in curves["objects"]], [r["ms_per_grasp"] for r in curves["objects"]], "o-",
                label=label)
         batches = [r["batch"] for r in curves["batches"]]
@@ -59,7 +64,8 @@ def plot(result: dict, path: Path) -> None:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     fig.suptitle(f"native, {result['kind']} {result['size']}, {result['machine']}")
-    fig.tight_layout()
+    fig.text(0.01, 0.01, "\n".join(captions), fontsize=8, va="bottom")
+    fig.tight_layout(rect=(0, 0.04 * len(captions), 1, 1))
     fig.savefig(path, dpi=100)
 
 
