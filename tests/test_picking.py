@@ -20,6 +20,7 @@ def test_defaults_pick_two_or_more_blocks():
     # two settled piles instead of eight: the same physics and routine, less settling
     rows = GraspEngine(BLOCKS, GraspConfig(n_piles=2), seed=0, backend="native", batch_size=8).run(np.arange(GRASPS))
     assert not rows["diverged"].any() and rows["thrown_count"].sum() == 0
-    # 3 of 16 is 19 %; the old defaults (finger_stall_nm=0.6, breakaway_nm=0.4, preshape_rad=1.2)
-    # give 1 of these 16, the new ones 5 (docs/rollout.md, "The finger drive")
+    # 3 of 16 is 19 %; the session-5 drive and claw (--set finger_stall_nm=0.6 breakaway_nm=0.4
+    # preshape_rad=1.2) give 0 of these 16 on today's physics, today's defaults 4, and the session-7
+    # physics 5 (docs/rollout.md, "The finger drive"; benchmarks/README.md, "Physics cost")
     assert rows["success"].sum() >= 3, rows["held_count"]
