@@ -124,8 +124,8 @@ def peanut_vertices(length: float, radius: float, ridges: int = 6) -> np.ndarray
     24 points). A real pod's netted, waisted, often bent shell does not roll as a smooth capsule
     does: the capsule rolls down any slope its rolling friction cannot hold, and under the default
     object_condim=3 (no rolling friction in the pile) the capsule this replaced (session 9) left
-    piles on the bin floor's 18 deg still moving after 2 s at the 4 ms step. A body of n faces rests on a face while tan(slope) <= tan(pi / n): 30 deg for 6
-    (tests/test_models.py)."""
+    piles on the bin floor's 18 deg still moving after 2 s at the 4 ms step. A body of n faces
+    rests on a face while tan(slope) <= tan(pi / n): 30 deg for 6 (tests/test_models.py)."""
     straight, end = length / 2 - radius, length / 2 - 0.3 * radius
     rings = [_ring(f * radius, z, ridges) for f, z in [(0.55, -end), (1.0, -straight), (1.0, straight), (0.55, end)]]
     return np.concatenate(rings)
