@@ -4,8 +4,8 @@
 
 The states: grasps' starting states (the settled pile, the hand above it, its
 controls), B of them. MJX: jit(vmap(scan of --steps mjx.step)), timed after its
-compile; C: mujoco.rollout on all threads, same states and controls, same steps, the same
-awake model (MJX has no sleeping islands; native sleeps, so it runs faster than C here).
+compile; C: mujoco.rollout on all threads, same states and controls, same steps, on the
+same awake model (MJX has no sleeping islands; native, which sleeps, is not timed here).
 A grasp costs the same number of steps on both (mjx runs every grasp of a batch
 to the longest one's end, so its grasp throughput is this ratio or a little
 less). --caps also times MJX with its contact slots capped (the custom numerics

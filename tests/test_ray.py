@@ -71,6 +71,23 @@ def _run(tmp_path, name, goal: dict, source=None, batch=3):
     return out
 
 
+@pytest.mark.parametrize("backend", ["native", "mjx"])
+def test_a_data_set_stores_the_model_its_backend_ran(tmp_path, monkeypatch, backend):
+    """MJX has no sleeping islands: an mjx run's data set holds the awake model it simulated."""
+    import mujoco
+
+    monkeypatch.setattr(shards, "run_shard", _stand_in_shard)
+    run = RunConfig(streams=(("sphere", "large"),), attempts=3, successes=None, max_attempts=None, n_objects=10,
+                    seed=0, grasp=GraspConfig())
+    store.prepare_dir(tmp_path, run, overwrite=False, backend=backend)
+    schedule.collect(run, tmp_path, backend, 3, quiet=True, shards=shards.LocalShards(backend, batch=3))
+    with mogx.dataset.open(tmp_path) as ds:
+        model = mujoco.MjModel.from_xml_string(ds.model_xml("sphere", "large"))
+        assert ds.attrs["backend"] == backend
+    asleep = bool(model.opt.enableflags & mujoco.mjtEnableBit.mjENBL_SLEEP)
+    assert asleep == (backend == "native")  # the defaults sleep on native
+
+
 def _rows_in_part_files(out) -> int:
     import h5py
 

@@ -229,11 +229,14 @@ def build_spec(config: SceneConfig) -> mujoco.MjSpec:
     spec.worldbody.add_light(pos=[0, -0.3, 1.2], dir=[0, 0.25, -1], diffuse=[0.8, 0.8, 0.8])
     spec.worldbody.add_camera(name="side", pos=[0.45, -0.5, 0.5], xyaxes=[0.743, 0.669, 0, -0.329, 0.366, 0.871])
     model = config.object()
-    _add_bin(spec, config.bin_config, condim=model.kind_condim if config.bin_condim is None else config.bin_condim)
+
+    def own(condim):  # a condim setting; None: the kind's own
+        return model.kind_condim if condim is None else condim
+
+    _add_bin(spec, config.bin_config, condim=own(config.bin_condim))
     add_barrett_hand(spec, friction=config.hand_friction, push_limit_n=config.wrist_push_n,
                      finger_stall_nm=config.finger_stall_nm, breakaway_nm=config.breakaway_nm,
-                     solref_s=config.hand_solref_s,
-                     condim=model.kind_condim if config.hand_condim is None else config.hand_condim)
+                     solref_s=config.hand_solref_s, condim=own(config.hand_condim))
     for i in range(config.n_objects):
         add_object(spec, model, i, pos=[0, 0, 1 + i], quat=[1, 0, 0, 0], collision=OBJECT_COLLISION)
     spec.add_key(name="home")  # the parked hand; its values are set by home_spec

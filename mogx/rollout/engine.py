@@ -43,7 +43,8 @@ def resolve_backend(backend: str) -> str:
 
 def backend_scene(scene: SceneConfig, backend: str) -> SceneConfig:
     """The scene as `backend` simulates it. MJX has no sleeping islands, so its scenes stay
-    awake; sleeping changes no outcome that benchmarks/fidelity.py tests (benchmarks/README.md)."""
+    awake; on native, sleeping at 0.01 m/s changed no outcome that benchmarks/fidelity.py tests at
+    the 5 % level, alone or with the other physics defaults (benchmarks/README.md, physics cost)."""
     return scene if backend == "native" else dataclasses.replace(scene, sleep_tolerance=None)
 
 
