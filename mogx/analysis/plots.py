@@ -129,7 +129,7 @@ def taxonomy_tree(type_counts: dict, mean_held: dict, path: Path) -> Path:
     return _save(fig, path)
 
 
-def image_grid(images: list[list[np.ndarray]], row_titles: list[str], path: Path, captions=None) -> Path:
+def image_grid(images: list[list[np.ndarray]], row_titles: list[str], path: Path, captions=None, dpi: int = 90) -> Path:
     """Rows of rendered grasps (empty rows say so)."""
     cols = max(1, max(len(r) for r in images))
     shapes = [im.shape for r in images for im in r]
@@ -148,6 +148,6 @@ def image_grid(images: list[list[np.ndarray]], row_titles: list[str], path: Path
         axes[i, 0].text(-0.05, 0.5, row_titles[i], transform=axes[i, 0].transAxes, ha="right", va="center",
                         fontsize=9, rotation=0)
     fig.subplots_adjust(left=0.2)
-    fig.savefig(path, dpi=90, bbox_inches="tight")
+    fig.savefig(path, dpi=dpi, bbox_inches="tight")
     plt.close(fig)
     return path

@@ -1,5 +1,6 @@
 """The reference set: successes labelled by eye from their pictures, against the rules' labels.
 
+    python -m mogx.analysis.reference sample runs/paper25_s9 --n 60 --command "..." --out new.json
     python -m mogx.analysis.reference sheets tests/data/reference_labels.json --out sheets/
     python -m mogx.analysis.reference agree tests/data/reference_labels.json
 
@@ -7,7 +8,9 @@ The JSON file names, for each data set it draws from, the command that collects 
 grasps are replayed from it, the data set itself is not kept) and, per grasp, the label given by eye
 (the paper's type names joined by " & ", "multiple T" as in mogx.analyze), the split ("tune": used to
 set the thresholds, "held_out": only to measure agreement) and a note of what the pictures show.
-`sheets` draws the pictures the labels were given from (four grasps a sheet, three views each, the
+`sample` draws the grasps of a new set from a data set's successes, spread evenly over its kinds and
+sizes, and writes them with empty labels (it never overwrites a file: labels are not to be lost);
+`sheets` draws the pictures the labels are given from (two grasps a sheet, three views each, the
 grasp id only: no rule's label); `agree` prints exact agreement per split and the confusions.
 """
 
@@ -75,7 +78,28 @@ def agreement(reference: dict, rules: dict) -> dict:
     return result
 
 
-def sheets(reference: dict, root: Path, out: Path, per_sheet: int = 4) -> list:
+def sample(ds, n: int, seed: int) -> list[dict]:
+    """`n` successes of a data set, spread over its kinds and sizes as evenly as `n` allows (the kinds
+    that get one more drawn at random), each split at random into tune or held-out, half and half."""
+    rng = np.random.default_rng(seed)
+    rows = np.flatnonzero(ds["success"])
+    kinds = np.char.add(np.char.add(ds["object"][rows], "/"), ds["size"][rows])
+    groups = sorted(set(kinds))
+    if not 0 < n <= len(rows):
+        raise ValueError(f"--n must be in [1, {len(rows)}] (the data set's successes), got {n}")
+    counts = np.full(len(groups), n // len(groups))
+    counts[rng.choice(len(groups), n % len(groups), replace=False)] += 1
+    drawn = []
+    for group, count in zip(groups, counts):
+        members = rows[kinds == group]
+        drawn.extend(rng.choice(members, min(count, len(members)), replace=False))
+    splits = np.resize(np.array(SPLITS), len(drawn))[rng.permutation(len(drawn))]
+    grasp_ids = ds["grasp_id"]
+    return [dict(grasp_id=int(grasp_ids[r]), kind=f"{ds['object'][r]}/{ds['size'][r]}", split=str(split),
+                 label="", note="") for r, split in zip(drawn, splits)]
+
+
+def sheets(reference: dict, root: Path, out: Path, per_sheet: int = 2, width: int = 420, height: int = 380) -> list:
     """PNG sheets of the grasps' pictures, captioned with the grasp id only."""
     from mogx.analysis.render import Replayer
     from mogx.analysis import plots
@@ -91,37 +115,59 @@ def sheets(reference: dict, root: Path, out: Path, per_sheet: int = 4) -> list:
             for g in grasps[start: start + per_sheet]:
                 row = int(np.flatnonzero(ds["grasp_id"] == g["grasp_id"])[0])
                 image, _ = replayer.render(ds.read("object", [row])[0], ds.read("size", [row])[0], g["grasp_id"],
-                                           ds.read("held_mask", [row])[0])
+                                           ds.read("held_mask", [row])[0], width, height)
                 images.append([image])
                 captions.append([f"#{g['grasp_id']} {ds.read('object', [row])[0]}: below | side | front"])
             path = out / f"{name}_{start // per_sheet:02d}.png"
-            plots.image_grid(images, [""] * len(images), path, captions)
+            plots.image_grid(images, [""] * len(images), path, captions, dpi=150)  # near the views' own pixels
             written.append(path)
         ds.close()
     return written
 
 
+def write_sample(data_dir: Path, n: int, seed: int, command: str | None, out: Path) -> int:
+    if out.exists():
+        raise FileExistsError(f"{out} exists; sample writes a new file only (its labels would be lost)")
+    if not command:
+        raise ValueError("sample needs --command: the command that collects the data set, its source")
+    with mogx_dataset.open(data_dir) as ds:
+        grasps = sample(ds, n, seed)
+    name = data_dir.name
+    for g in grasps:
+        g["dataset"] = name
+    reference = dict(about=f"drawn by: python -m mogx.analysis.reference sample {data_dir} --n {n} --seed {seed}",
+                     datasets={name: dict(dir=str(data_dir), command=command)}, grasps=grasps)
+    out.write_text(json.dumps(reference, indent=1) + "\n")
+    print(f"{out}: {len(grasps)} grasps to label")
+    return 0
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m mogx.analysis.reference", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("action", help="sheets or agree")
-    p.add_argument("labels", help="the reference set's JSON file")
+    p.add_argument("action", help="sample, sheets or agree")
+    p.add_argument("labels", help="the reference set's JSON file (sample: the data set's DIR)")
+    p.add_argument("--n", type=int, default=60, help="sample: how many successes (default 60)")
+    p.add_argument("--seed", type=int, default=0, help="sample: the draw's seed (default 0)")
+    p.add_argument("--command", help="sample: the command that collects the data set (its source)")
     p.add_argument("--root", default=".", help="where the source data sets' dirs are (default .)")
-    p.add_argument("--out", help="sheets: the directory to write")
+    p.add_argument("--out", help="sheets: the directory to write; sample: the JSON file to write")
     args = p.parse_args(argv)
-    if args.action not in ("sheets", "agree"):
-        p.error(f"unknown action {args.action!r}; valid: sheets, agree")
+    if args.action not in ("sample", "sheets", "agree"):
+        p.error(f"unknown action {args.action!r}; valid: sample, sheets, agree")
+    if args.action in ("sample", "sheets") and not args.out:
+        p.error(f"{args.action} needs --out")
     try:
+        if args.action == "sample":
+            return write_sample(Path(args.labels), args.n, args.seed, args.command, Path(args.out))
         reference = load(args.labels)
         root = Path(args.root)
         if args.action == "sheets":
-            if not args.out:
-                p.error("sheets needs --out DIR")
             for path in sheets(reference, root, Path(args.out)):
                 print(path)
             return 0
         result = agreement(reference, rule_labels(reference, root))
-    except (FileNotFoundError, ValueError) as error:
+    except (FileNotFoundError, FileExistsError, ValueError) as error:
         p.error(str(error))
     print(json.dumps(result, indent=1))
     return 0

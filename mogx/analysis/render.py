@@ -3,8 +3,11 @@
 A grasp is drawn so that a reader can label it by eye: three views close to the hand
 (from below the fingers, from the side, from the front, all in the palm's frame, so
 every grasp is seen the same way whatever its yaw), a light background, a brighter
-headlight, the hand translucent and light, the held objects in a strong colour and the
-bin and the objects left in it hidden (they are below the lifted hand and only hide it).
+headlight, the hand translucent with each finger in its own light tint (F1 blue, F2 green,
+F3, the thumb, orange) so that one can tell which finger an object lies on, each held
+object in its own strong colour so that one can count them, the contact forces on the held
+objects as arrows (1 cm a newton: a press shows, an object's weight barely), and the bin
+and the objects left in it hidden (they are below the lifted hand and only hide it).
 """
 
 import dataclasses
@@ -17,8 +20,11 @@ from mogx.collect.run import stream_configs
 from mogx.models import barrett_constants as bh
 from mogx.rollout.engine import GraspEngine
 
-HAND_RGBA = (0.85, 0.85, 0.9, 0.3)
-HELD_RGBA = (0.9, 0.15, 0.05, 1.0)
+PALM_RGBA = (0.8, 0.8, 0.82, 0.35)
+FINGER_RGBA = {1: (0.55, 0.7, 1.0, 0.4), 2: (0.55, 0.95, 0.6, 0.4), 3: (1.0, 0.75, 0.45, 0.4)}
+HELD_RGBAS = ((0.85, 0.1, 0.05, 1), (0.55, 0.05, 0.6, 1), (0.1, 0.1, 0.1, 1), (0.85, 0.6, 0.0, 1),
+              (0.0, 0.45, 0.5, 1), (0.9, 0.2, 0.6, 1))  # strong, and apart from the fingers' tints
+FORCE_M_PER_N = 0.01  # arrow length of a contact force
 BACKGROUND_RGB = (235, 238, 242)
 # (name, azimuth and elevation relative to the palm frame, distance): elevation +85 looks up at the
 # palmar side from below, closer, since the lifted palm stands only ~0.25 m above the floor
@@ -55,15 +61,34 @@ def _palm_camera(data, palm_body: int, azimuth_deg: float, elevation_deg: float,
     return camera
 
 
-def draw_views(model: mujoco.MjModel, data: mujoco.MjData, held_geoms, hand_geoms, hidden_geoms, floor_geom: int,
+def hand_tints(model: mujoco.MjModel) -> dict:
+    """geom id -> its tint: each finger's links (by their bh_fK name) its finger's, the palm's the palm's."""
+    tints = {}
+    for g in range(model.ngeom):
+        name = model.geom(g).name
+        if name.startswith("bh_"):
+            finger = next((k for k in bh.FINGERS if name.startswith(f"bh_f{k}_")), None)
+            tints[g] = FINGER_RGBA[finger] if finger and "knuckle" not in name else PALM_RGBA
+    return tints
+
+
+def draw_views(model: mujoco.MjModel, data: mujoco.MjData, held_geoms: list, hidden_geoms, floor_geom: int,
                width: int = 320, height: int = 280) -> np.ndarray:
-    """The VIEWS side by side, (height, width * len(VIEWS), 3) uint8; the model's colours are restored after.
+    """The VIEWS side by side, (height, width * len(VIEWS), 3) uint8. `held_geoms`: one array of geom
+    ids per held object, each drawn in its own colour. The model's colours are restored after.
     The view from below hides the floor (the camera is under it)."""
     rgba, headlight = model.geom_rgba.copy(), (model.vis.headlight.ambient.copy(), model.vis.headlight.diffuse.copy())
+    force_scale = model.vis.map.force
     try:
-        model.geom_rgba[hand_geoms] = HAND_RGBA
-        model.geom_rgba[held_geoms] = HELD_RGBA
+        for g, tint in hand_tints(model).items():
+            model.geom_rgba[g] = tint
+        for i, geoms in enumerate(held_geoms):
+            model.geom_rgba[geoms] = HELD_RGBAS[i % len(HELD_RGBAS)]
         model.geom_rgba[hidden_geoms, 3] = 0.0
+        # MuJoCo draws a force arrow F * map.force / stat.meanmass long (its visual/map docs)
+        model.vis.map.force = FORCE_M_PER_N * model.stat.meanmass
+        option = mujoco.MjvOption()
+        option.flags[mujoco.mjtVisFlag.mjVIS_CONTACTFORCE] = True
         model.vis.headlight.ambient[:] = 0.45
         model.vis.headlight.diffuse[:] = 0.6
         palm = model.body(bh.PALM_BODY).id
@@ -72,7 +97,7 @@ def draw_views(model: mujoco.MjModel, data: mujoco.MjData, held_geoms, hand_geom
             for name, azimuth, elevation, distance in VIEWS:
                 model.geom_rgba[floor_geom, 3] = 0.0 if name == "below" else rgba[floor_geom, 3]
                 camera = _palm_camera(data, palm, azimuth, elevation, distance)
-                renderer.update_scene(data, camera=camera)
+                renderer.update_scene(data, camera=camera, scene_option=option)
                 image = renderer.render().copy()
                 renderer.enable_depth_rendering()
                 renderer.update_scene(data, camera=camera)
@@ -84,6 +109,7 @@ def draw_views(model: mujoco.MjModel, data: mujoco.MjData, held_geoms, hand_geom
     finally:
         model.geom_rgba[:] = rgba
         model.vis.headlight.ambient[:], model.vis.headlight.diffuse[:] = headlight
+        model.vis.map.force = force_scale
 
 
 @dataclasses.dataclass
@@ -116,8 +142,7 @@ class Replayer:
         model, layout = engine.model, engine.layout
         body_geoms = lambda bodies: np.flatnonzero(np.isin(model.geom_bodyid, bodies))
         objects = np.asarray(layout.object_bodies)
-        held = body_geoms(objects[np.asarray(row["held_mask"], bool)])
-        hand = np.array([g for g in range(model.ngeom) if model.geom(g).name.startswith("bh_")])
+        held = [body_geoms([b]) for b in objects[np.asarray(row["held_mask"], bool)]]
         hidden = np.setdiff1d(np.concatenate([body_geoms(objects), np.flatnonzero(model.geom_bodyid == 0)]),
-                              np.concatenate([held, [model.geom("floor").id]]))
-        return draw_views(model, data, held, hand, hidden, model.geom("floor").id, width, height), same
+                              np.concatenate(held + [[model.geom("floor").id]]))
+        return draw_views(model, data, held, hidden, model.geom("floor").id, width, height), same
