@@ -59,11 +59,11 @@ def homogeneity_p(counts_a: dict, counts_b: dict) -> float:
     return float(stats.chi2_contingency(table)[1])
 
 
-def outcome_table(rows: dict, preshape_rad: float) -> dict:
+def outcome_table(rows: dict) -> dict:
     held = np.minimum(rows["held_count"], HELD_BINS - 1)
     success = rows["success"].astype(bool)
     records = {name: values[success] for name, values in rows.items()}
-    types = [primary_type(c) for c in label_all(records, preshape_rad)] if success.any() else []
+    types = [primary_type(c) for c in label_all(records)] if success.any() else []
     return dict(successes=int(success.sum()), held_hist=np.bincount(held, minlength=HELD_BINS).tolist(),
                 diverged=int(rows["diverged"].sum()), thrown_out=int(rows["thrown_count"].sum()),
                 primary_types={name: types.count(name) for name in sorted(set(types))})
@@ -97,7 +97,7 @@ def compare(kind: str, size: str, settings_a: dict, settings_bs: list, grasps: i
     tables = []
     for engine, chunks in zip(engines, parts):
         rows = {name: np.concatenate([c[name] for c in chunks]) for name in chunks[0]}
-        tables.append(outcome_table(rows, engine.config.preshape_rad))
+        tables.append(outcome_table(rows))
     a = tables[0]
     results = []
     for settings_b, b, seconds_b in zip(settings_bs, tables[1:], seconds[1:]):

@@ -51,11 +51,6 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
-def preshape_of(ds) -> float:
-    """The finger flexion of the approach (the rules measure flexion from it)."""
-    return float(ds.config["grasp"]["preshape_rad"])
-
-
 def explain_grasp(data_dir, grasp_id: int) -> str:
     ds = open_dataset(data_dir)
     where = np.flatnonzero(ds["grasp_id"] == grasp_id)
@@ -66,7 +61,7 @@ def explain_grasp(data_dir, grasp_id: int) -> str:
     records = grasp_records(ds, where)
     head = (f"grasp {grasp_id}: {records['object'][0]} {records['size'][0]}, {records['held_count'][0]} held "
             f"(schema {ds.version}, joints, contacts and forces read after the hold)")
-    text = explain(grasp_of(records, 0, preshape_of(ds)))
+    text = explain(grasp_of(records, 0))
     ds.close()
     return head + "\n" + text
 
@@ -178,13 +173,13 @@ def analyze(data_dir, out: Path | None = None, method: str = "kmeans", k: int | 
     log(f"{len(rows)} successful grasps of {len(ds)} attempts")
     records = grasp_records(ds, rows)
     features = feature_matrix(records)
-    counts = label_all(records, preshape_of(ds))
+    counts = label_all(records)
     forces = "hand_force_n" in records
     if not forces:
         log(f"schema {ds.version}: no contact forces; every touch counts as a press (re-collect for schema 2)")
     closest_types = {}
     for i in np.flatnonzero(~counts.any(1)):
-        name, failed = closest(grasp_of(records, i, preshape_of(ds)))
+        name, failed = closest(grasp_of(records, i))
         closest_types[int(records["grasp_id"][i])] = dict(closest=name, failed=[c.name for c in failed])
     try:
         result = clustering.cluster(features, method, k, seed)

@@ -314,3 +314,27 @@ def test_explain_prints_each_types_conditions_for_one_grasp(tiny):
     bad = subprocess.run([sys.executable, "-m", "mogx.analyze", str(tiny), "--explain", "7"],
                          capture_output=True, text=True)
     assert bad.returncode == 2 and "no grasp 7" in bad.stderr
+
+
+def test_reference_sample_spreads_over_kinds_is_seeded_and_never_overwrites(tiny, tmp_path):
+    """The reference set's draw: the same seed draws the same successes, half tune and half held out; a
+    file that exists (labels given by eye) is left untouched, and a bad --n exits 2 naming the range."""
+    from mogx.analysis import reference
+
+    ds = mogx.dataset.open(tiny)
+    successes = set(ds["grasp_id"][ds["success"]].tolist())
+    first, again = reference.sample(ds, 6, seed=3), reference.sample(ds, 6, seed=3)
+    assert first == again and {g["grasp_id"] for g in first} <= successes and len({g["grasp_id"] for g in first}) == 6
+    assert sorted(g["split"] for g in first) == ["held_out"] * 3 + ["tune"] * 3
+    assert {g["kind"] for g in first} == {"sphere/large"}
+    out = tmp_path / "labels.json"
+    out.write_text("{}")
+    cmd = [sys.executable, "-m", "mogx.analysis.reference", "sample", str(tiny), "--command", "python -m mogx.collect",
+           "--out", str(out)]
+    taken = subprocess.run(cmd, capture_output=True, text=True)
+    assert taken.returncode == 2 and "exists" in taken.stderr and out.read_text() == "{}"
+    out.unlink()
+    too_many = subprocess.run(cmd + ["--n", "1000"], capture_output=True, text=True)
+    assert too_many.returncode == 2 and "--n must be in [1, " in too_many.stderr and not out.exists()
+    assert subprocess.run(cmd + ["--n", "4"], capture_output=True).returncode == 0
+    assert len(reference.load(out)["grasps"]) == 4

@@ -2,16 +2,19 @@
 the four types the paper marks N/A on the Barrett, and the combinations the paper lists for the Barrett.
 
 A grasp here is written as the paper describes it: the spread, each finger's proximal flexion, and per
-object the hand parts it meets with a force. Forces are either a finger's motor squeezing (PRESS_N, a
-few newtons) or an object resting under its own weight (REST_N, a 32 mm sphere's 0.15 N), far from any
-threshold; flexion is "small" (a few degrees past the 69 deg preshape) or "large" (near the 140 deg stop).
+object the hand parts it meets with a force and where it lies. Forces are either a finger's motor squeezing
+(PRESS_N, a few newtons) or an object resting under its own weight (REST_N, a 32 mm sphere's 0.15 N), far
+from any threshold; flexion is "small" (a few degrees past the 69 deg preshape: the distal link at its
+rest points down and out, 122 deg from the palm's plane) or "large" (near the 140 deg stop: the distal link
+lies under the objects, 172 deg); an object lies "near the palm" (NEAR_MM, a funnel's wide end) or "out on
+the curl" (CURL_MM, on the distal links, which stand 56-70 mm below the proximal axes).
 """
 
 import numpy as np
 import pytest
 
 from mogx.analysis.features import PROXIMAL, SPREAD
-from mogx.analysis.types import (PAPER_BARRETT_NA, PAPER_BARRETT_TYPES, TYPES, Thresholds, explain,
+from mogx.analysis.types import (PALM_FACE_M, PAPER_BARRETT_NA, PAPER_BARRETT_TYPES, TYPES, Thresholds, explain,
                                  finger_angle_rad, label_grasp, label_name, read_grasp)
 from mogx.models import barrett_constants as bh
 from mogx.rollout.evaluate import PART_NAMES
@@ -19,13 +22,17 @@ from mogx.rollout.evaluate import PART_NAMES
 PRESS_N = 4.0  # a finger driven against an object by its motor
 REST_N = 0.15  # an object resting on a part: its weight
 SMALL_DEG, LARGE_DEG = 80.0, 130.0  # proximal flexion: a little past the 69 deg preshape, near the 140 deg stop
-PRESHAPE_RAD = np.deg2rad(69.0)
+NEAR_MM, CURL_MM = 30.0, 65.0  # an object's centre below the palm's face: among the proximal links, on the distal
 
 
-def record(spread_deg, flex_deg, objects, together=(), stopped=()):
+def record(spread_deg, flex_deg, objects, together=(), stopped=(), depth_mm=NEAR_MM):
     """Record fields of a grasp: objects are {part: force_n} (parts as in PART_NAMES), together
-    (i, j, force_n) object pairs in contact, stopped the fingers whose motor ran ahead of the link."""
+    (i, j, force_n) object pairs in contact, stopped the fingers whose motor ran ahead of the link,
+    depth_mm each object's centre below the palm's face (one for all, or one each)."""
     n = len(objects)
+    pose = np.zeros((n, 7))
+    pose[:, 2] = PALM_FACE_M + np.broadcast_to(depth_mm, n) / 1000.0
+    pose[:, 3] = 1.0
     joints = np.zeros(len(bh.HAND_JOINTS))
     joints[SPREAD] = np.deg2rad(spread_deg)
     joints[PROXIMAL] = np.deg2rad(np.broadcast_to(flex_deg, 3))
@@ -41,11 +48,11 @@ def record(spread_deg, flex_deg, objects, together=(), stopped=()):
         contacts[i, j] = contacts[j, i] = True
         object_force[i, j] = object_force[j, i] = f
     return dict(held_mask=np.ones(n, bool), held_contacts=contacts, contact_parts=bits, joint_angles=joints,
-                finger_target_final=target, hand_force_n=force, object_force_n=object_force)
+                finger_target_final=target, hand_force_n=force, object_force_n=object_force, held_pose_palm=pose)
 
 
 def label(r) -> str:
-    return label_name(label_grasp(**r, preshape_rad=PRESHAPE_RAD))
+    return label_name(label_grasp(**r))
 
 
 def types_of(r) -> set:
@@ -58,13 +65,16 @@ GRASPS = {
     "cylindrical": (record(0, LARGE_DEG, [{"palm": PRESS_N, "f1_proximal": PRESS_N}, {"f2_proximal": PRESS_N, "palm": REST_N},
                                           {"f3_distal": PRESS_N, "palm": PRESS_N}],
                            together=[(0, 1, PRESS_N), (1, 2, PRESS_N)], stopped=(1, 2, 3)), "cylindrical"),
-    # "the fingertips form and control the funnel's opening": the Y spread, little flexion, objects on the tips
-    "funnel": (record(60, SMALL_DEG, [{"f1_tip": REST_N}, {"f2_tip": REST_N}, {"f3_tip": REST_N}],
+    # "The fingers form a funnel shape, and the fingertips form and control the funnel's opening": the Y
+    # spread, the fingers converging round objects that rest in its wide end, near the palm
+    "funnel": (record(60, LARGE_DEG, [{"f1_proximal": REST_N}, {"f2_proximal": REST_N}, {"f3_proximal": REST_N}],
                       together=[(0, 1, REST_N), (1, 2, REST_N)]), "funnel"),
     # "All fingers are bending upward to form a space": each object rests in the curl of one finger
-    "cup": (record(0, LARGE_DEG, [{"f1_proximal": REST_N, "f1_distal": REST_N}, {"f3_proximal": REST_N}]), "cup"),
-    # "Two fingers form two tracks so that the objects stay on the tracks": F1, F2 side by side, little flexion
-    "tracks": (record(0, SMALL_DEG, [{"f1_distal": REST_N, "f2_distal": REST_N}]), "tracks"),
+    "cup": (record(0, LARGE_DEG, [{"f1_proximal": REST_N, "f1_distal": REST_N}, {"f3_proximal": REST_N}],
+                   depth_mm=CURL_MM), "cup"),
+    # "Two fingers form two tracks so that the objects stay on the tracks": F1, F2 side by side, curled
+    # under an object that lies across both
+    "tracks": (record(0, LARGE_DEG, [{"f1_distal": REST_N, "f2_distal": REST_N}], depth_mm=CURL_MM), "tracks"),
     # "Fingers form a shape like a wire basket ... The objects are squeezed together"
     "inverse_basket": (record(60, SMALL_DEG, [{"palm": REST_N, "f1_distal": PRESS_N}, {"f2_distal": PRESS_N},
                                               {"f3_distal": PRESS_N, "palm": REST_N}],
@@ -88,20 +98,21 @@ GRASPS = {
 
 NEAR_MISSES = {
     # the wrap spread to a T (not adducted): F3 alone presses an object on the palm, another rests on F1
-    "cylindrical": (record(90, LARGE_DEG, [{"palm": PRESS_N, "f3_proximal": PRESS_N}, {"f1_tip": REST_N}]),
-                    "cup & finger_palm_clip"),
-    # the same objects apart, each in its own bent finger: none lies between opposed fingers, a cup
-    "funnel": (record(60, LARGE_DEG, [{"f1_tip": REST_N}, {"f2_tip": REST_N}, {"f3_tip": REST_N}]), "cup"),
+    "cylindrical": (record(90, LARGE_DEG, [{"palm": PRESS_N, "f3_proximal": PRESS_N}, {"f1_tip": REST_N}],
+                           depth_mm=[NEAR_MM, CURL_MM]), "cup & finger_palm_clip"),
+    # the same objects apart, each out on its own curled finger, far from the palm: a cup
+    "funnel": (record(60, LARGE_DEG, [{"f1_tip": REST_N}, {"f2_tip": REST_N}, {"f3_tip": REST_N}], depth_mm=CURL_MM),
+               "cup"),
     # two opposed curled fingers pressing one object between them: a finger-finger clip, not a cup
     "cup": (record(0, LARGE_DEG, [{"f1_proximal": PRESS_N, "f3_proximal": PRESS_N}]), "finger_finger_clip"),
-    # the object lies on F1 and F3, which close towards each other: not rails but a funnel
-    "tracks": (record(0, SMALL_DEG, [{"f1_distal": REST_N, "f3_distal": REST_N}]), "funnel"),
-    # the basket without the palm and with the objects resting on the tips: a funnel
-    "inverse_basket": (record(60, SMALL_DEG, [{"f1_tip": REST_N}, {"f2_tip": REST_N}, {"f3_tip": REST_N}],
+    # the object lies on F1 and F3, which close towards each other: not rails but a cup's floor
+    "tracks": (record(0, LARGE_DEG, [{"f1_distal": REST_N, "f3_distal": REST_N}], depth_mm=CURL_MM), "cup"),
+    # the basket without the palm, its objects resting among the converging fingers: a funnel
+    "inverse_basket": (record(60, SMALL_DEG, [{"f1_proximal": REST_N}, {"f2_proximal": REST_N}, {"f3_proximal": REST_N}],
                               together=[(0, 1, REST_N), (1, 2, REST_N)]), "funnel"),
     # the sides only graze the object, which lies on the rails F1 and F2
-    "abduction_clip": (record(10, SMALL_DEG, [{"f1_side": REST_N, "f2_side": REST_N, "f1_distal": REST_N,
-                                               "f2_distal": REST_N}]), "tracks"),
+    "abduction_clip": (record(10, LARGE_DEG, [{"f1_side": REST_N, "f2_side": REST_N, "f1_distal": REST_N,
+                                               "f2_distal": REST_N}], depth_mm=CURL_MM), "tracks"),
     # no palm: F3's tip presses the object on F1
     "finger_palm_clip": (record(0, LARGE_DEG, [{"f3_tip": PRESS_N, "f1_proximal": PRESS_N}]), "fingertip_finger_pinch"),
     # the tips instead of the link faces
@@ -121,13 +132,13 @@ NEAR_MISSES = {
 @pytest.mark.parametrize("name", sorted(GRASPS))
 def test_the_papers_words_make_each_type(name):
     r, expected = GRASPS[name]
-    assert label(r) == expected, explain(read_grasp(**r, preshape_rad=PRESHAPE_RAD))
+    assert label(r) == expected, explain(read_grasp(**r))
 
 
 @pytest.mark.parametrize("name", sorted(NEAR_MISSES))
 def test_a_near_miss_is_another_type(name):
     r, expected = NEAR_MISSES[name]
-    assert name not in types_of(r) and label(r) == expected, explain(read_grasp(**r, preshape_rad=PRESHAPE_RAD))
+    assert name not in types_of(r) and label(r) == expected, explain(read_grasp(**r))
 
 
 def test_every_type_has_a_grasp_and_a_near_miss():
@@ -145,14 +156,15 @@ def test_touching_without_force_is_no_clip_or_pinch():
 def test_schema_1_records_without_forces_read_touches_as_presses():
     r = GRASPS["finger_finger_clip"][0]
     old = {k: v for k, v in r.items() if k not in ("hand_force_n", "object_force_n")}
-    g = read_grasp(**old, preshape_rad=PRESHAPE_RAD)
+    g = read_grasp(**old)
     assert not g.forces and label(old) == "finger_finger_clip" and "no forces (schema 1)" in explain(g)
 
 
 def test_explain_names_each_condition_and_the_closest_type_of_an_unlabelled_grasp():
-    # an object resting on F1 and touching the palm, not pressed: no clip (no force), no cup (the palm)
-    r = record(90, LARGE_DEG, [{"palm": REST_N, "f1_proximal": REST_N}])
-    text = explain(read_grasp(**r, preshape_rad=PRESHAPE_RAD))
+    # an object out on F1's curl and touching the palm, not pressed: no clip (no force), no cup (the palm),
+    # no funnel (not near the palm)
+    r = record(90, LARGE_DEG, [{"palm": REST_N, "f1_proximal": REST_N}], depth_mm=CURL_MM)
+    text = explain(read_grasp(**r))
     assert label(r) == "unlabelled" and "closest: Cup, failed: finger contact only (no palm)" in text
     assert "[ ] the palm presses it" in text and "[x] large flexion" in text
 
@@ -221,22 +233,25 @@ COMBINATIONS = {
     "cylindrical & abduction_clip": record(
         0, LARGE_DEG, [{"palm": PRESS_N, "f1_proximal": PRESS_N}, {"f2_proximal": PRESS_N, "f3_proximal": PRESS_N},
                        SCISSORS], together=[(0, 1, PRESS_N)], stopped=(1, 2, 3)),
-    "funnel & abduction_clip": record(50, SMALL_DEG, [{"f1_tip": REST_N}, {"f2_tip": REST_N}, {"f3_tip": REST_N},
-                                                      SCISSORS], together=[(0, 1, REST_N), (1, 2, REST_N)]),
+    "funnel & abduction_clip": record(50, LARGE_DEG, [{"f1_proximal": REST_N}, {"f2_proximal": REST_N},
+                                                      {"f3_proximal": REST_N}, SCISSORS],
+                                      together=[(0, 1, REST_N), (1, 2, REST_N)]),
     "funnel & fingertip_fingertip_pinch": record(
         60, SMALL_DEG, [{"f1_tip": REST_N}, {"f2_tip": REST_N, "f3_distal": REST_N}, {"f1_tip": PRESS_N, "f3_tip": PRESS_N}],
         together=[(0, 1, REST_N)]),
     "cup & finger_palm_clip": record(0, LARGE_DEG, [{"f1_proximal": REST_N}, {"f2_distal": REST_N},
-                                                    {"palm": PRESS_N, "f3_proximal": PRESS_N}]),
-    "tracks & finger_palm_clip": record(0, [SMALL_DEG, SMALL_DEG, LARGE_DEG],
-                                        [{"f1_distal": REST_N, "f2_distal": REST_N}, {"palm": PRESS_N, "f3_proximal": PRESS_N}]),
+                                                    {"palm": PRESS_N, "f3_proximal": PRESS_N}],
+                                     depth_mm=[CURL_MM, CURL_MM, NEAR_MM]),
+    "tracks & finger_palm_clip": record(0, LARGE_DEG, [{"f1_distal": REST_N, "f2_distal": REST_N},
+                                                       {"palm": PRESS_N, "f3_proximal": PRESS_N}],
+                                        depth_mm=[CURL_MM, NEAR_MM], stopped=(3,)),
 }
 
 
 @pytest.mark.parametrize("expected", sorted(COMBINATIONS))
 def test_the_papers_barrett_combinations(expected):
     r = COMBINATIONS[expected]
-    assert label(r) == expected, explain(read_grasp(**r, preshape_rad=PRESHAPE_RAD))
+    assert label(r) == expected, explain(read_grasp(**r))
 
 
 # --- the reference set labelled by eye (tests/data/reference_labels.json) ----------------------------------
@@ -262,3 +277,14 @@ def test_agreement_counts_exact_labels_and_names_the_confusions():
     result = agreement(ref, {1: "cup", 2: "cup & abduction_clip", 3: "unlabelled"})
     assert result["held_out"]["agree"] == 1 and result["held_out"]["confusions"] == {"funnel -> cup": 1}
     assert result["tune"]["confusions"] == {"tracks -> unlabelled": 1}
+
+
+def test_fingers_curled_to_one_side_hold_a_cup_not_tracks():
+    """Cup: "All fingers are bending upward to form a space ... resemble a spoon", thumb "No". Past 120 deg of
+    spread no two Barrett fingers face each other: all three curl to one side, and spheres in their curl are a
+    cup however near the palm, even across two side-by-side fingers (tracks need a third finger that faces
+    them, to "block the end of the tracks"). The same spheres near the palm of a hand whose fingers face
+    each other are a funnel."""
+    spoon = [{"f1_distal": REST_N, "f3_distal": REST_N}, {"f2_distal": REST_N}]
+    assert label(record(175, LARGE_DEG, spoon)) == "cup"
+    assert label(record(60, LARGE_DEG, spoon)) == "funnel"

@@ -3,10 +3,11 @@
     python -m mogx.analysis.distributions runs/demo --out docs/img/type_thresholds.png
 
 Over the successful grasps of a data set, each read after the hold: the normal force on each touched hand
-part of each held object (press_n), the object-object forces, the flexion of the fingers that touch the
-objects as a share of the reach from the preshape (large from upward_from_rad), the spread (adducted_below_rad,
-fully_abducted_from_rad) and how far each motor ran ahead of its link (resistance_lag_rad). Each panel
-marks its threshold. Prints the numbers the docs quote.
+part of each held object (press_n), the object-object forces, the angle from the palm's plane of the
+distal links of the fingers that touch the objects (large flexion from upward_from_rad), the held objects'
+mean depth below the palm's face (funnel_depth_m), the spread (adducted_below_rad, fully_abducted_from_rad)
+and how far each motor ran ahead of its link (resistance_lag_rad). Each panel marks its threshold. Prints
+the numbers the docs quote.
 """
 
 import argparse
@@ -16,20 +17,20 @@ import numpy as np
 
 from mogx import dataset as mogx_dataset
 from mogx.analysis.features import PROXIMAL, SPREAD, grasp_records, part_touch
-from mogx.analysis.types import LIFTED_JOINTS, Thresholds
+from mogx.analysis.types import LIFTED_JOINTS, PALM_FACE_M, Thresholds, distal_link_rad
 from mogx.models import barrett_constants as bh
 
 
-def measure(records: dict, preshape_rad: float) -> dict:
+def measure(records: dict) -> dict:
     """Flat arrays of the measured values."""
     held = records["held_mask"]
     touch = part_touch(records["contact_parts"]) & held[..., None]
     joints = records[LIFTED_JOINTS]
     proximal = joints[:, PROXIMAL]
-    flexion = np.clip((proximal - preshape_rad) / (bh.PROXIMAL_RANGE_RAD[1] - preshape_rad), 0, 1)
     touching_finger = np.stack([touch[..., 1 + 4 * (k - 1): 5 + 4 * (k - 1)].any((1, 2)) for k in bh.FINGERS], 1)
-    out = dict(spread_rad=joints[:, SPREAD[0]], flexion=flexion[touching_finger],
-               lag_rad=(records["finger_target_final"] - proximal).ravel())
+    depth = np.where(held, records["held_pose_palm"][..., 2] - PALM_FACE_M, np.nan)
+    out = dict(spread_rad=joints[:, SPREAD[0]], distal_link_rad=distal_link_rad(joints)[touching_finger],
+               depth_m=np.nanmean(depth, axis=1), lag_rad=(records["finger_target_final"] - proximal).ravel())
     if "hand_force_n" in records:
         out["part_force_n"] = records["hand_force_n"][touch]
         pairs = np.triu(records["held_contacts"], 1)
@@ -37,13 +38,13 @@ def measure(records: dict, preshape_rad: float) -> dict:
     return out
 
 
-def plot(values: dict, t: Thresholds, preshape_rad: float, path) -> None:
+def plot(values: dict, t: Thresholds, path) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 4, figsize=(16, 3.4))
+    fig, axes = plt.subplots(1, 5, figsize=(20, 3.4))
     ax = axes[0]
     if "part_force_n" in values:
         bins = np.logspace(-3, 2, 51)
@@ -54,16 +55,21 @@ def plot(values: dict, t: Thresholds, preshape_rad: float, path) -> None:
         ax.legend(fontsize=7)
     ax.set(xlabel="normal force of a contact (N; 0 drawn at 1e-3)", ylabel="contacts")
     ax = axes[1]
-    ax.hist(values["flexion"], np.linspace(0, 1, 41))
-    ax.axvline(t.large_flexion_from(preshape_rad), color="k", ls="--", label="large from (90 deg proximal)")
-    ax.set(xlabel="touching finger: share of the reach", ylabel="fingers")
+    ax.hist(np.rad2deg(values["distal_link_rad"]), np.linspace(90, 240, 51))
+    ax.axvline(np.rad2deg(t.upward_from_rad), color="k", ls="--", label="upward_from_rad (large flexion)")
+    ax.set(xlabel="touching finger: distal link from the palm's plane (deg)", ylabel="fingers")
     ax.legend(fontsize=7)
     ax = axes[2]
+    ax.hist(values["depth_m"] * 1000, np.linspace(0, 120, 49))
+    ax.axvline(t.funnel_depth_m * 1000, color="k", ls="--", label="funnel_depth_m")
+    ax.set(xlabel="held objects' mean depth below the palm (mm)", ylabel="grasps")
+    ax.legend(fontsize=7)
+    ax = axes[3]
     ax.hist(np.rad2deg(values["spread_rad"]), np.linspace(0, 180, 37))
     for x, name in ((t.adducted_below_rad, "adducted below"), (t.fully_abducted_from_rad, "fully abducted from")):
         ax.axvline(np.rad2deg(x), color="k", ls="--")
     ax.set(xlabel="spread after the hold (deg)", ylabel="grasps")
-    ax = axes[3]
+    ax = axes[4]
     ax.hist(np.rad2deg(values["lag_rad"]), np.linspace(-10, 60, 36))
     ax.axvline(np.rad2deg(t.resistance_lag_rad), color="k", ls="--", label="resistance_lag_rad")
     ax.set(xlabel="motor target minus proximal angle (deg)", ylabel="fingers")
@@ -86,10 +92,9 @@ def main(argv=None) -> int:
     rows = np.flatnonzero(ds["success"] & ~ds["diverged"])
     if not len(rows):
         p.error(f"{ds.path} holds no successful grasps")
-    preshape = float(ds.config["grasp"]["preshape_rad"])
-    values = measure(grasp_records(ds, rows), preshape)
+    values = measure(grasp_records(ds, rows))
     t = Thresholds()
-    plot(values, t, preshape, args.out)
+    plot(values, t, args.out)
     print(f"{len(rows)} successes of {len(ds)} attempts")
     if "part_force_n" in values:
         f = values["part_force_n"]
@@ -97,9 +102,12 @@ def main(argv=None) -> int:
               f"above press_n {np.mean(f > t.press_n):.0%}, in [0.2, 1] N {np.mean((f > 0.2) & (f < 1)):.0%}")
         o = values["object_force_n"]
         print(f"object pairs: {len(o)}, above press_n {np.mean(o > t.press_n):.0%}")
-    fl = values["flexion"]
-    print(f"touching fingers: {len(fl)}, flexion quartiles {np.percentile(fl, [25, 50, 75]).round(2)}, "
-          f"large {np.mean(fl >= t.large_flexion_from(preshape)):.0%}")
+    distal = np.rad2deg(values["distal_link_rad"])
+    print(f"touching fingers: {len(distal)}, distal link quartiles {np.percentile(distal, [25, 50, 75]).round(0)} deg, "
+          f"bent upward {np.mean(distal >= np.rad2deg(t.upward_from_rad)):.0%}")
+    depth = values["depth_m"] * 1000
+    print(f"mean depth quartiles {np.percentile(depth, [25, 50, 75]).round(0)} mm, "
+          f"within funnel_depth_m {np.mean(depth < t.funnel_depth_m * 1000):.0%}")
     print(f"spread quartiles {np.rad2deg(np.percentile(values['spread_rad'], [25, 50, 75])).round(0)} deg")
     return 0
 

@@ -52,7 +52,7 @@ def rule_labels(reference: dict, root: Path) -> dict:
         ids = [g["grasp_id"] for g in reference["grasps"] if g["dataset"] == name]
         rows = np.flatnonzero(np.isin(ds["grasp_id"], ids))
         records = grasp_records(ds, rows)
-        counts = label_all(records, float(ds.config["grasp"]["preshape_rad"]))
+        counts = label_all(records)
         out.update({int(i): label_name(c) for i, c in zip(records["grasp_id"], counts)})
         ds.close()
     return out

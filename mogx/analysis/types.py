@@ -17,10 +17,11 @@ import dataclasses
 
 import numpy as np
 
-from mogx.analysis.features import PROXIMAL, SPREAD, part_touch
+from mogx.analysis.features import DISTAL, PROXIMAL, SPREAD, part_touch
 from mogx.models import barrett_constants as bh
 from mogx.rollout.evaluate import PALM, finger_bit
 
+PALM_FACE_M = bh.PALM_FACE_BELOW_WRIST_M  # the palm's face in the bh_palm frame (z towards the fingers)
 SHAPE_TYPES = ("cylindrical", "funnel", "cup", "tracks", "inverse_basket", "max")
 FUNCTION_TYPES = ("abduction_clip", "finger_palm_clip", "finger_finger_clip", "fingertip_fingertip_pinch",
                   "fingertip_finger_pinch", "multi_finger_pinch")
@@ -58,16 +59,19 @@ class Thresholds:
     # 2 AW - 2 half widths = 25 mm apart at spread 0, so a gap between them exists at every spread
     adducted_below_rad: float = np.deg2rad(30.0)
     fully_abducted_from_rad: float = np.deg2rad(150.0)
-    # flexion is read as the share of what the finger can still close from the preshape to its 140 deg stop;
-    # "large" (a cup's fingers "bending upward") from the share at which the proximal link passes parallel
-    # to the palm and turns upward: 90 deg, (90 - 52) / (140 - 52) = 0.43 of the reach from today's 52 deg
-    # preshape (0.30 from the 69 deg one of the reference set's grasps). The tune half's cups by eye start at
-    # 0.39 of that reach (docs/types.md)
-    upward_from_rad: float = np.deg2rad(90.0)
-
-    def large_flexion_from(self, preshape_rad: float) -> float:
-        """The share of the reach from the preshape at which a finger bends upward."""
-        return float(np.clip((self.upward_from_rad - preshape_rad) / (bh.PROXIMAL_RANGE_RAD[1] - preshape_rad), 0, 1))
+    # flexion is read from the distal link, the part that bends "upward" (the cup's words): its angle from
+    # the palm's plane, proximal + 42 deg rest + distal (0: the finger lies flat along the palm, 90: the
+    # link points straight out of the palm, 180: it lies parallel to the palm again, pointing inward).
+    # "Large" from 150 deg, within 30 deg of parallel to the palm or past it: the link is a floor under
+    # the objects. Every cup of the tune half by eye has its touching fingers' distal links at 156-199 deg
+    # on average (docs/types.md)
+    upward_from_rad: float = np.deg2rad(150.0)
+    # where the objects lie in the hand, as the depth of their centres below the palm's face: a funnel holds
+    # them in its wide end, among the converging proximal links, a cup on its floor, the curled distal
+    # links, whose joints stand A2 sin(proximal) = 56-70 mm below the proximal axes. 46 mm parts the tune
+    # half's funnels by eye (mean depth a grasp: median 29 mm, 14 of 16 within 46) from its cups (median
+    # 58 mm, 8 of 9 beyond) (docs/types.md)
+    funnel_depth_m: float = 0.046
     # a finger "flexed till reaching a certain resistance": its motor target more than 10 deg
     # (3 closing steps of the paper's 3 deg) ahead of its proximal link
     resistance_lag_rad: float = np.deg2rad(10.0)
@@ -155,8 +159,8 @@ class Condition:
 class Grasp:
     """One grasp as the rules read it (all at the moment after the hold)."""
     spread_rad: float
-    flexion: np.ndarray  # (3,) share of the closing left from the preshape to the stop, per finger
-    large_from: float  # the share at which a finger bends upward (Thresholds.large_flexion_from)
+    distal_link_rad: np.ndarray  # (3,) each distal link's angle from the palm's plane (Thresholds.upward_from_rad)
+    depth_m: np.ndarray  # (objects,) each object's centre below the palm's face (NaN: not held or not recorded)
     stopped: frozenset  # fingers whose motor ran ahead of the link by resistance_lag_rad
     groups: list  # per group: (object indices, touch Parts, press Parts, objects pressed together)
     forces: bool  # False for schema-1 data: every touch counts as a press
@@ -164,6 +168,13 @@ class Grasp:
     @property
     def held_count(self) -> int:
         return sum(len(group[0]) for group in self.groups)
+
+    @property
+    def mean_depth_m(self) -> float:
+        """Mean depth of the held objects below the palm's face (NaN if unknown)."""
+        objects = np.concatenate([group[0] for group in self.groups]) if self.groups else np.zeros(0, int)
+        depths = self.depth_m[objects]
+        return float(depths.mean()) if len(depths) and np.isfinite(depths).all() else float("nan")
 
     def only(self, groups) -> "Grasp":
         """The same hand holding only these groups (what a shape type is read over)."""
@@ -183,8 +194,9 @@ class Grasp:
 
 
 def read_grasp(held_mask, held_contacts, contact_parts, joint_angles, finger_target_final, hand_force_n=None,
-               object_force_n=None, preshape_rad: float = 1.2, t: Thresholds = Thresholds()) -> Grasp:
-    """The rules' view of one grasp from its record fields (joint_angles: those read after the hold)."""
+               object_force_n=None, held_pose_palm=None, t: Thresholds = Thresholds()) -> Grasp:
+    """The rules' view of one grasp from its record fields (joint_angles: those read after the hold;
+    held_pose_palm: None where not recorded, then where the objects lie is unknown)."""
     held_mask = np.asarray(held_mask, bool)
     touch = part_touch(np.asarray(contact_parts)) & held_mask[:, None]
     forces = hand_force_n is not None
@@ -193,14 +205,20 @@ def read_grasp(held_mask, held_contacts, contact_parts, joint_angles, finger_tar
     pressed_together = (np.asarray(object_force_n) > t.press_n) & held_contacts if forces else held_contacts
     joints = np.asarray(joint_angles, float)
     proximal = joints[PROXIMAL]
-    reach = max(bh.PROXIMAL_RANGE_RAD[1] - preshape_rad, 1e-6)
-    flexion = np.clip((proximal - preshape_rad) / reach, 0.0, 1.0)
     lag = np.asarray(finger_target_final, float) - proximal
+    depth = np.full(len(held_mask), np.nan)
+    if held_pose_palm is not None:
+        depth[held_mask] = np.asarray(held_pose_palm, float)[held_mask, 2] - PALM_FACE_M
     groups = [(g, Parts.of(touch[g].any(0)), Parts.of(press[g].any(0)), bool(pressed_together[np.ix_(g, g)].any()))
               for g in object_groups(held_mask, held_contacts)]
-    return Grasp(spread_rad=float(joints[SPREAD][0]), flexion=flexion, large_from=t.large_flexion_from(preshape_rad),
+    return Grasp(spread_rad=float(joints[SPREAD][0]), distal_link_rad=distal_link_rad(joints), depth_m=depth,
                  stopped=frozenset(k for k, l in zip(bh.FINGERS, lag) if l >= t.resistance_lag_rad),
                  groups=groups, forces=forces)
+
+
+def distal_link_rad(joints: np.ndarray) -> np.ndarray:
+    """(..., 3) each distal link's angle from the palm's plane: proximal + its 42 deg rest + distal."""
+    return joints[..., PROXIMAL] + bh.PHI3_RAD + joints[..., DISTAL]
 
 
 def _deg(rad: float) -> str:
@@ -212,9 +230,12 @@ def _abduction(g: Grasp, t: Thresholds) -> str:
             if g.spread_rad >= t.fully_abducted_from_rad else "partially abducted")
 
 
-def _flexion(g: Grasp, fingers) -> float:
+def _bent_up(g: Grasp, fingers, t: Thresholds) -> tuple[bool, str]:
+    """Whether these fingers (all if none) have their distal links bent upward on average, and the angles."""
     fingers = sorted(fingers) or list(bh.FINGERS)
-    return float(g.flexion[[k - 1 for k in fingers]].mean())
+    angles = g.distal_link_rad[[k - 1 for k in fingers]]
+    text = ", ".join(f"f{k} {_deg(a)}" for k, a in zip(fingers, angles)) + f"; upward from {_deg(t.upward_from_rad)}"
+    return bool(angles.mean() >= t.upward_from_rad), text
 
 
 def shape_conditions(g: Grasp, t: Thresholds) -> dict[str, list[Condition]]:
@@ -226,21 +247,33 @@ def shape_conditions(g: Grasp, t: Thresholds) -> dict[str, list[Condition]]:
                         spread)
     full = Condition("fully abducted (spread as wide as possible)", g.spread_rad >= t.fully_abducted_from_rad, spread)
     touching = g.touch.fingers
-    # the table's "opposable thumb" read per object group: a group lies between two opposed fingers (it
-    # touches both palmar faces; containment needs no press), which is how a funnel differs from a cup by eye
-    between = sorted({pair for _, touch, _, _ in g.groups for pair in opposed_pairs(touch.palmar, g.spread_rad, t)})
-    thumb = Condition("opposable thumb: an object group lies between two opposed fingers", bool(between),
-                      f"between {between}")
-    no_thumb = Condition("no opposable thumb: no object group lies between two opposed fingers", not between,
-                         f"between {between}")
-    mean_flex = _flexion(g, touching)
-    small = Condition("small flexion", mean_flex < g.large_from,
-                      f"flexion {mean_flex:.2f} of the reach, large from {g.large_from:.2f} (fingers {sorted(touching) or 'none'})")
-    carrying = sorted(g.touch.palmar)
-    carry_flex = _flexion(g, carrying) if carrying else 0.0
-    large = Condition("large flexion: the fingers holding the objects bend upward", carry_flex >= g.large_from,
-                      f"flexion {carry_flex:.2f} of the reach, large from {g.large_from:.2f} (fingers {carrying or 'none'})")
+    # the table's "opposable thumb": a funnel's fingers close towards each other round the objects (the
+    # hand has an opposed pair at its spread, up to 120 deg), a cup's objects rest: no two opposed fingers
+    # press one between them (on the Barrett F3 faces F1 and F2 at most spreads, and the paper still
+    # shows a Barrett cup)
+    facing = opposed_pairs(bh.FINGERS, g.spread_rad, t)
+    thumb = Condition("opposable thumb: the hand's fingers close towards each other", bool(facing), f"opposed {facing}")
+    squeezing = sorted({pair for _, _, press, _ in g.groups for pair in opposed_pairs(press.palmar, g.spread_rad, t)})
+    no_thumb = Condition("no opposable thumb: no two opposed fingers press an object between them", not squeezing,
+                         f"pressing opposed {squeezing}")
+    bent, angles = _bent_up(g, touching, t)
+    small = Condition("small flexion: the touching fingers' distal links not bent upward", not bent,
+                      f"distal links {angles}")
+    large = Condition("large flexion: the distal links holding the objects bend upward", bent and bool(touching),
+                      f"distal links {angles}")
+    depth = g.mean_depth_m
+    where = f"mean depth {depth * 1000:.0f} mm below the palm, a funnel's within {t.funnel_depth_m * 1000:.0f} mm"
+    inside = Condition("the objects lie in the funnel's wide end, near the palm", bool(depth < t.funnel_depth_m), where)
+    on_floor = Condition("the objects lie out on the fingers' curl, far from the palm", bool(depth >= t.funnel_depth_m),
+                         where)
+    # beyond 120 deg of spread no two fingers face each other: all three curl to one side, the human cup's
+    # "no opposable thumb" literally, and the space they form holds the objects however deep
+    in_curl = Condition("the objects lie in the fingers' curl: out on it, or all fingers curl to one side",
+                        on_floor.held or not facing, f"{where}; opposed {facing}")
     palm = Condition("palm contact", g.touch.palm, f"palm touched: {g.touch.palm}")
+    # a funnel's wide end is the palm: objects filling it may touch the palm, none is held against it
+    palm_free = Condition("finger contact (the palm holds nothing: no press on it)", not g.press.palm,
+                          f"palm pressing: {g.press.palm}")
     no_palm = Condition("finger contact only (no palm)", not g.touch.palm, f"palm touched: {g.touch.palm}")
     all_fingers = Condition("all fingers touch the objects with palmar faces", len(g.touch.palmar) == 3,
                             f"palmar faces of {sorted(g.touch.palmar)}")
@@ -252,20 +285,32 @@ def shape_conditions(g: Grasp, t: Thresholds) -> dict[str, list[Condition]]:
              and any({a, b} <= touch.palmar for _, touch, _, _ in g.groups)]
     on_rails = Condition("objects on two tracks: one object group lies on two fingers closing the same way",
                          bool(rails), f"rails {rails}")
-    off_rails = Condition("not on two tracks (then a third finger only blocks their end: tracks)", not rails,
+    off_rails = Condition("not on two tracks (two fingers closing the same way under one object group)", not rails,
                           f"rails {rails}")
+    # tracks need the table's opposable thumb (a third finger that may "block the end of the tracks"): with
+    # all fingers curled to one side, two of them under the objects are the cup's spoon, not tracks
+    off_track = Condition("not on tracks: no two fingers closing the same way under one object group while a third "
+                          "faces them", not (rails and facing), f"rails {rails}, opposed {facing}")
     carried = Condition("fingers carry the objects on their palmar faces", len(g.touch.palmar) >= 1,
                         f"palmar faces of {sorted(g.touch.palmar)}")
     squeezed = Condition("the objects are squeezed together", g.squeezed, f"objects pressed together: {g.squeezed}")
+    # "The objects are squeezed together [in an inverse basket] ... while the objects in the funnel ... could rest"
+    resting = Condition("the objects rest, not squeezed together", not g.squeezed, f"objects pressed together: {g.squeezed}")
     volume = Condition(f"a large volume: at least {t.basket_min_objects} objects", g.held_count >= t.basket_min_objects,
                        f"{g.held_count} held")
-    # the table's "small" flexion is not asked of funnels and tracks: on the Barrett every success closes
-    # its fingers past 80 deg, and by eye funnels and tracks span the cups' flexions (docs/types.md)
+    # the table's "partially abducted" is not asked of a cup: every Barrett spread leaves a gap of 25 mm or
+    # more between neighbouring fingers, and its full spread is where the fingers stand on one side, the
+    # cup's "no opposable thumb" (docs/types.md).
+    # The table's "small" flexion is not asked of funnels and tracks: a Barrett funnel's fingers converge
+    # with their proximal links past 115 deg, their distal links at 190-220 deg, bent further than any
+    # cup's, and a Barrett's tracks are two side-by-side fingers curled into rails under the objects (every
+    # success on rails has its distal links past 150 deg); where the objects lie tells a funnel from a cup
+    # or tracks by eye, and the rails tell tracks from a cup (docs/types.md)
     return {
         "cylindrical": [adducted, resistance, palm, all_fingers],
-        "funnel": [thumb, partial, no_palm, off_rails],
-        "cup": [no_thumb, partial, large, no_palm, carried],
-        "tracks": [partial, no_palm, on_rails],
+        "funnel": [thumb, partial, palm_free, inside, resting],
+        "cup": [no_thumb, large, no_palm, carried, in_curl, off_track],
+        "tracks": [thumb, partial, no_palm, on_rails, on_floor],
         "inverse_basket": [thumb, partial, small, palm, all_fingers, squeezed, volume],
         "max": [thumb, full, small, palm, all_fingers],
     }
@@ -346,8 +391,9 @@ def closest(g: Grasp, t: Thresholds = Thresholds()) -> tuple[str, list[Condition
 
 def explain(g: Grasp, t: Thresholds = Thresholds()) -> str:
     """Each type's conditions as held or failed, with the measured values."""
-    lines = [f"spread {_deg(g.spread_rad)} ({_abduction(g, t)}); flexion (share of the reach) "
-             + ", ".join(f"f{k} {f:.2f}" for k, f in zip(bh.FINGERS, g.flexion))
+    lines = [f"spread {_deg(g.spread_rad)} ({_abduction(g, t)}); distal links from the palm's plane "
+             + ", ".join(f"f{k} {_deg(a)}" for k, a in zip(bh.FINGERS, g.distal_link_rad))
+             + f"; objects {g.mean_depth_m * 1000:.0f} mm below the palm on average"
              + f"; stopped by resistance {sorted(g.stopped)}; {g.held_count} held in {len(g.groups)} group(s)"
              + ("" if g.forces else "; no forces (schema 1): a touch counts as a press"),
              f"touching: {g.touch}; pressing (> {t.press_n} N): {g.press}", ""]
@@ -376,25 +422,25 @@ def explain(g: Grasp, t: Thresholds = Thresholds()) -> str:
 
 
 def label_grasp(held_mask, held_contacts, contact_parts, joint_angles, finger_target_final, hand_force_n=None,
-                object_force_n=None, preshape_rad: float = 1.2, t: Thresholds = Thresholds()) -> np.ndarray:
+                object_force_n=None, held_pose_palm=None, t: Thresholds = Thresholds()) -> np.ndarray:
     """Type counts of one grasp from its record fields (see read_grasp)."""
     return grasp_types(read_grasp(held_mask, held_contacts, contact_parts, joint_angles, finger_target_final,
-                                  hand_force_n, object_force_n, preshape_rad, t), t)
+                                  hand_force_n, object_force_n, held_pose_palm, t), t)
 
 
-def grasp_of(records: dict, i: int, preshape_rad: float, t: Thresholds = Thresholds()) -> Grasp:
+def grasp_of(records: dict, i: int, t: Thresholds = Thresholds()) -> Grasp:
     """Row i of `records` (mogx.analysis.features.grasp_records) as the rules read it."""
     forces = "hand_force_n" in records
     return read_grasp(records["held_mask"][i], records["held_contacts"][i], records["contact_parts"][i],
                       records[LIFTED_JOINTS][i], records["finger_target_final"][i],
                       records["hand_force_n"][i] if forces else None,
-                      records["object_force_n"][i] if forces else None, preshape_rad, t)
+                      records["object_force_n"][i] if forces else None, records["held_pose_palm"][i], t)
 
 
-def label_all(records: dict, preshape_rad: float = 1.2, t: Thresholds = Thresholds()) -> np.ndarray:
+def label_all(records: dict, t: Thresholds = Thresholds()) -> np.ndarray:
     """(N, len(TYPES)) type counts of every grasp in `records`."""
     n = len(records["grasp_id"])
-    return (np.stack([grasp_types(grasp_of(records, i, preshape_rad, t), t) for i in range(n)]) if n
+    return (np.stack([grasp_types(grasp_of(records, i, t), t) for i in range(n)]) if n
             else np.zeros((0, len(TYPES)), np.int64))
 
 
