@@ -27,10 +27,8 @@ from scipy import stats
 
 from _common import positive_int, result_name, save
 from mogx.analysis.types import label_all, primary_type
-from mogx.models.scene import SceneConfig
-from mogx.rollout.config import GraspConfig
 from mogx.rollout.engine import GraspEngine
-from mogx.rollout.settings import apply_settings, parse_settings
+from mogx.rollout.settings import kind_configs, parse_settings
 from sweep import kinds_arg
 
 HELD_BINS = 5  # held 0..3, then 4 or more
@@ -85,7 +83,7 @@ def compare(kind: str, size: str, settings_a: dict, settings_bs: list, grasps: i
     per B, the timings, both outcome tables and the p-values against A."""
     engines = []
     for settings in [settings_a] + settings_bs:
-        grasp, scene = apply_settings(GraspConfig(), SceneConfig(kind, size), settings)
+        grasp, scene = kind_configs(kind, size, settings)
         engines.append(GraspEngine(scene, grasp, seed=0, backend="native", batch_size=chunk))
     seconds, parts = [0.0] * len(engines), [[] for _ in engines]
     for start in range(0, grasps, chunk):
@@ -123,7 +121,7 @@ def main():
         settings_a, settings_bs = parse_settings(args.a.split()), [parse_settings(b.split()) for b in args.b]
         for kind, size in args.kinds:  # every config is valid before anything runs
             for settings in [settings_a] + settings_bs:
-                apply_settings(GraspConfig(), SceneConfig(kind, size), settings)
+                kind_configs(kind, size, settings)
     except ValueError as error:
         parser.error(str(error))
     print(f"A: {args.a or 'the defaults'}    B: {' | '.join(args.b)}    {args.grasps} grasps a kind and setting")

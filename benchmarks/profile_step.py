@@ -17,10 +17,8 @@ import mujoco
 import numpy as np
 
 from _common import add_scene_args, positive_int, result_name, save, step_grasp
-from mogx.models.scene import SceneConfig
-from mogx.rollout.config import GraspConfig
 from mogx.rollout.engine import GraspEngine
-from mogx.rollout.settings import apply_settings, parse_settings
+from mogx.rollout.settings import kind_configs, parse_settings
 
 # the stages of mj_step, nested as MuJoCo times them (mjtTimer)
 STAGES = ("STEP", "FORWARD", "POSITION", "POS_KINEMATICS", "POS_INERTIA", "POS_COLLISION", "COL_BROAD",
@@ -36,8 +34,7 @@ def main():
                         help="results file: benchmarks/results/NAME.json")
     args = parser.parse_args()
     try:
-        grasp, scene = apply_settings(GraspConfig(), SceneConfig(args.kind, args.size, args.n_objects),
-                                      parse_settings(args.set))
+        grasp, scene = kind_configs(args.kind, args.size, n_objects=args.n_objects, settings=parse_settings(args.set))
     except ValueError as error:
         parser.error(str(error))
     engine = GraspEngine(scene, grasp, seed=0, backend="native", batch_size=1)

@@ -25,14 +25,12 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from _common import RESULTS, add_scene_args, positive_int, positive_ints, result_name, save  # noqa: E402
-from mogx.models.scene import SceneConfig  # noqa: E402
-from mogx.rollout.config import GraspConfig  # noqa: E402
 from mogx.rollout.engine import GraspEngine  # noqa: E402
-from mogx.rollout.settings import apply_settings, parse_settings  # noqa: E402
+from mogx.rollout.settings import kind_configs, parse_settings  # noqa: E402
 
 
 def measure(kind: str, size: str, settings: dict, n_objects: int, batch: int, grasps: int) -> dict:
-    grasp, scene = apply_settings(GraspConfig(), SceneConfig(kind, size, n_objects), settings)
+    grasp, scene = kind_configs(kind, size, n_objects=n_objects, settings=settings)
     engine = GraspEngine(scene, grasp, seed=0, backend="native", batch_size=batch)
     engine.run(np.arange(1))  # the jitted policy compiles once per batch shape: not part of the cost
     start = time.perf_counter()
@@ -91,7 +89,7 @@ def main():
         if args.compare:
             labels[args.compare] = parse_settings(args.compare.split())
         for settings in labels.values():
-            apply_settings(GraspConfig(), SceneConfig(args.kind, args.size), settings)
+            kind_configs(args.kind, args.size, settings)
     except ValueError as error:
         parser.error(str(error))
     batch_objects = args.n_objects

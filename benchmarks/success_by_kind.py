@@ -12,9 +12,7 @@ import sys
 
 from _common import positive_int, result_name, save
 from mogx.models.objects import OBJECT_KINDS, check_kind, sizes_of
-from mogx.models.scene import SceneConfig
-from mogx.rollout.config import GraspConfig
-from mogx.rollout.settings import apply_settings, parse_settings
+from mogx.rollout.settings import kind_configs, parse_settings
 from sweep import run_row
 
 GOAL = 1191  # the paper preset's successes per kind and size (26,200 over 22)
@@ -35,7 +33,7 @@ def main():
         settings = parse_settings(args.set)
         for kind in kinds:
             for size in sizes_of(kind):
-                apply_settings(GraspConfig(), SceneConfig(kind, size), settings)
+                kind_configs(kind, size, settings)
     except ValueError as error:
         parser.error(str(error))
     table = {}

@@ -18,10 +18,8 @@ import numpy as np
 
 from _common import positive_int, result_name, save
 from mogx.models.objects import check_size
-from mogx.models.scene import SceneConfig
-from mogx.rollout.config import GraspConfig
 from mogx.rollout.engine import GraspEngine
-from mogx.rollout.settings import apply_settings, parse_settings
+from mogx.rollout.settings import kind_configs, parse_settings
 
 HELD_BINS = 7  # held 0..5, then 6 or more
 
@@ -42,7 +40,7 @@ def kinds_arg(text: str) -> list[tuple[str, str]]:
 
 
 def run_row(kind: str, size: str, settings: dict, grasps: int, batch: int) -> dict:
-    grasp, scene = apply_settings(GraspConfig(), SceneConfig(kind, size), settings)
+    grasp, scene = kind_configs(kind, size, settings)
     engine = GraspEngine(scene, grasp, seed=0, backend="native", batch_size=batch)
     start = time.perf_counter()
     rows = engine.run(np.arange(grasps))
@@ -71,7 +69,7 @@ def main():
         variants += [(text, parse_settings(text.split())) for text in args.variant]
         for kind, size in args.kinds:  # every row's configs are valid before anything runs
             for _, settings in variants:
-                apply_settings(GraspConfig(), SceneConfig(kind, size), {**base, **settings})
+                kind_configs(kind, size, {**base, **settings})
     except ValueError as error:
         parser.error(str(error))
     if not variants:

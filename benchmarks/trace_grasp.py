@@ -24,11 +24,9 @@ import numpy as np
 from _common import add_scene_args, positive_int, step_grasp
 from mogx.models import barrett_constants as bh
 from mogx.models.barrett import HAND_BIT
-from mogx.models.scene import SceneConfig
-from mogx.rollout.config import GraspConfig
 from mogx.rollout.engine import GraspEngine
 from mogx.rollout.evaluate import PART_NAMES, evaluate, hand_contacts
-from mogx.rollout.settings import apply_settings, parse_settings
+from mogx.rollout.settings import kind_configs, parse_settings
 
 
 def touching_parts(model, data, layout) -> dict[int, list[str]]:
@@ -72,8 +70,7 @@ def main():
     parser.add_argument("--render", metavar="DIR", help="write pictures of the key ticks here")
     args = parser.parse_args()
     try:
-        grasp, scene = apply_settings(GraspConfig(), SceneConfig(args.kind, args.size, args.n_objects),
-                                      parse_settings(args.set))
+        grasp, scene = kind_configs(args.kind, args.size, n_objects=args.n_objects, settings=parse_settings(args.set))
         if args.grasp_id < 0:
             raise ValueError(f"--grasp-id must be a non-negative integer, got {args.grasp_id}")
     except ValueError as error:

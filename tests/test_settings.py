@@ -155,3 +155,32 @@ def test_a_setting_given_twice_needs_one_value():
     assert parse_settings(["n_objects=12", "n_objects=12"]) == {"n_objects": 12}
     with pytest.raises(ValueError, match="n_objects given twice, as 12 and 20"):
         parse_settings(["n_objects=12", "n_objects=20"])
+
+
+def test_a_kinds_own_settings_reach_its_streams_a_set_overrides_them_and_a_run_replays_as_recorded():
+    """KIND_SETTINGS give a kind and size its own routine (the cones' narrow spread) in every run and
+    benchmark; a run's --set still wins; and a run's config replays with the kind settings and bins it
+    recorded, so that a later change of the tables leaves old data sets replaying as collected."""
+    from mogx.collect.command import _parser, _run_config
+    from mogx.collect.run import stream_configs
+    from mogx.rollout.settings import KIND_SETTINGS, kind_configs
+
+    assert KIND_SETTINGS[("cone", "large")]["spread_range_rad"] == (0.0, 0.5)
+    assert kind_configs("cone", "large")[0].spread_range_rad == (0.0, 0.5)
+    assert kind_configs("sphere", "large")[0].spread_range_rad == GraspConfig().spread_range_rad
+    assert kind_configs("cone", "large", {"spread_range_rad": (0.0, 1.0)})[0].spread_range_rad == (0.0, 1.0)
+
+    run = _run_config(_parser().parse_args(["--objects", "cone,sphere", "--sizes", "large", "--attempts", "1"]))
+    config = run.as_json()
+    assert config["kind_settings"] == {"cone_large": {"spread_range_rad": [0.0, 0.5]}}
+    assert stream_configs(config, "cone", "large")[0].spread_range_rad == (0.0, 0.5)
+    assert stream_configs(config, "sphere", "large")[0].spread_range_rad == GraspConfig().spread_range_rad
+    overridden = _run_config(_parser().parse_args(["--objects", "cone", "--sizes", "large", "--attempts", "1",
+                                                "--set", "spread_range_rad=0,1"])).as_json()
+    assert stream_configs(overridden, "cone", "large")[0].spread_range_rad == (0.0, 1.0)
+
+    old = json.loads(json.dumps(config))  # a data set of before the tables: no kind settings, its own bin
+    del old["kind_settings"]
+    old["scenes"]["cone_large"]["bin"]["inner_m"] = 0.30
+    grasp, scene = stream_configs(old, "cone", "large")
+    assert grasp.spread_range_rad == GraspConfig().spread_range_rad and scene.bin_config.inner_m == 0.30

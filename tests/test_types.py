@@ -277,6 +277,10 @@ def test_agreement_counts_exact_labels_and_names_the_confusions():
     result = agreement(ref, {1: "cup", 2: "cup & abduction_clip", 3: "unlabelled"})
     assert result["held_out"]["agree"] == 1 and result["held_out"]["confusions"] == {"funnel -> cup": 1}
     assert result["tune"]["confusions"] == {"tracks -> unlabelled": 1}
+    assert "labellers_agree" not in result["held_out"]
+    ref["grasps"][0]["second_label"], ref["grasps"][1]["second_label"] = "cup", "cup & abduction_clip"
+    result = agreement(ref, {1: "cup", 2: "cup & abduction_clip", 3: "unlabelled"})["held_out"]
+    assert result["labellers_agree"] == 1 and result["second_agrees_with_rules"] == 2
 
 
 def test_fingers_curled_to_one_side_hold_a_cup_not_tracks():

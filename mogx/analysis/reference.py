@@ -7,7 +7,8 @@
 The JSON file names, for each data set it draws from, the command that collects it (its source: the
 grasps are replayed from it, the data set itself is not kept) and, per grasp, the label given by eye
 (the paper's type names joined by " & ", "multiple T" as in mogx.analyze), the split ("tune": used to
-set the thresholds, "held_out": only to measure agreement) and a note of what the pictures show.
+set the thresholds, "held_out": only to measure agreement) and a note of what the pictures show; and,
+optionally, a second labeller's independent label and note (second_label, second_note).
 `sample` draws the grasps of a new set from a data set's successes, spread evenly over its kinds and
 sizes, and writes them with empty labels (it never overwrites a file: labels are not to be lost);
 `sheets` draws the pictures the labels are given from (two grasps a sheet, three views each, the
@@ -34,7 +35,7 @@ def load(path) -> dict:
     for g in reference["grasps"]:
         if g["split"] not in SPLITS:
             raise ValueError(f"grasp {g['grasp_id']}: split {g['split']!r}; valid: {', '.join(SPLITS)}")
-        for t in (_types(g["label"]) if g["label"] else ()):
+        for t in set().union(*(_types(g[k]) for k in ("label", "second_label") if g.get(k))):
             if t not in TYPES and t != UNLABELLED:
                 raise ValueError(f"grasp {g['grasp_id']}: unknown type {t!r}; valid: {', '.join(TYPES)}")
     return reference
@@ -59,10 +60,12 @@ def rule_labels(reference: dict, root: Path) -> dict:
 
 
 def agreement(reference: dict, rules: dict) -> dict:
-    """Per split: grasps, exact agreements, and the confusions (eye's type, rules' type or 'none')."""
+    """Per split: grasps, exact agreements, and the confusions (eye's type, rules' type or 'none'); where
+    the set has a second labeller's labels, how often the two labellers agree with each other."""
     result = {}
     for split in SPLITS:
         grasps = [g for g in reference["grasps"] if g["split"] == split]
+        second = [g for g in grasps if g.get("second_label")]
         confusions = Counter()
         same = 0
         for g in grasps:
@@ -75,6 +78,9 @@ def agreement(reference: dict, rules: dict) -> dict:
                         confusions[f"{t} -> {u}"] += 1
         result[split] = dict(grasps=len(grasps), agree=same, share=same / max(len(grasps), 1),
                              confusions=dict(confusions.most_common()))
+        if second:
+            result[split]["labellers_agree"] = sum(g["label"] == g["second_label"] for g in second)
+            result[split]["second_agrees_with_rules"] = sum(g["second_label"] == rules[g["grasp_id"]] for g in second)
     return result
 
 

@@ -285,8 +285,6 @@ def shape_conditions(g: Grasp, t: Thresholds) -> dict[str, list[Condition]]:
              and any({a, b} <= touch.palmar for _, touch, _, _ in g.groups)]
     on_rails = Condition("objects on two tracks: one object group lies on two fingers closing the same way",
                          bool(rails), f"rails {rails}")
-    off_rails = Condition("not on two tracks (two fingers closing the same way under one object group)", not rails,
-                          f"rails {rails}")
     # tracks need the table's opposable thumb (a third finger that may "block the end of the tracks"): with
     # all fingers curled to one side, two of them under the objects are the cup's spoon, not tracks
     off_track = Condition("not on tracks: no two fingers closing the same way under one object group while a third "

@@ -33,7 +33,7 @@ from mogx.models.objects import BASIC_SHAPES, EVERYDAY_OBJECTS, OBJECT_KINDS, ch
 from mogx.models.scene import N_OBJECTS_RANGE, SceneConfig, compile_scene
 from mogx.rollout.config import GraspConfig
 from mogx.rollout.engine import BACKENDS, resolve_backend
-from mogx.rollout.settings import apply_settings, parse_settings
+from mogx.rollout.settings import apply_settings, kind_configs, parse_settings
 
 PRESETS = {
     "demo": dict(objects=["sphere"], sizes=["large"], attempts=256, successes=None),
@@ -126,7 +126,7 @@ def _settings(args, streams) -> dict:
     settings = parse_settings(assignments)  # ValueError naming the bad name or value
     for kind, size in streams:
         try:
-            apply_settings(GraspConfig(), SceneConfig(kind, size), settings)
+            kind_configs(kind, size, settings)
         except (ValueError, TypeError) as error:
             raise UsageError(f"--set {', '.join(assignments)}: {error}") from None
     return settings

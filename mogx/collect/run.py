@@ -5,9 +5,9 @@ import hashlib
 import json
 
 from mogx.models.objects import OBJECT_KINDS, sizes_of
-from mogx.models.scene import SceneConfig
+from mogx.models.scene import BinConfig, SceneConfig
 from mogx.rollout.config import GraspConfig
-from mogx.rollout.settings import apply_settings
+from mogx.rollout.settings import KIND_SETTINGS, apply_settings
 
 STREAMS = [(k, s) for k in OBJECT_KINDS for s in sizes_of(k)]  # a global index for grasp ids
 IDS_PER_STREAM = 10_000_000
@@ -36,6 +36,11 @@ class RunConfig:
         d["settings"] = json.loads(json.dumps(self.settings))  # tuples as lists, as read back
         if not self.settings:
             del d["settings"]
+        # today's settings per kind and size (KIND_SETTINGS) of this run's streams, so that its data
+        # replays with them whatever the table says later
+        kind_settings = {f"{k}_{s}": v for (k, s), v in KIND_SETTINGS.items() if (k, s) in self.streams}
+        if kind_settings:
+            d["kind_settings"] = json.loads(json.dumps(kind_settings))
         return d
 
     def as_json(self) -> dict:
@@ -72,4 +77,9 @@ def stream_configs(config: dict, kind: str, size: str) -> tuple[GraspConfig, Sce
     collection and analysis builds them."""
     grasp = GraspConfig.from_json(json.dumps(config["grasp"]))
     scene = SceneConfig(kind, size, int(config["n_objects"]))
-    return apply_settings(grasp, scene, config.get("settings", {}))
+    recorded = config.get("scenes", {}).get(f"{kind}_{size}")
+    if recorded:  # a recorded run replays in the bin it ran in, whatever today's default bins say
+        scene = dataclasses.replace(scene, bin=BinConfig(**recorded["bin"]))
+    # the kind's own settings as the run recorded them, then the run's --set, which wins
+    settings = {**config.get("kind_settings", {}).get(f"{kind}_{size}", {}), **config.get("settings", {})}
+    return apply_settings(grasp, scene, settings)

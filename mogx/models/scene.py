@@ -75,6 +75,14 @@ SMALL_BIN = BinConfig(inner_m=0.26, flat_m=0.08)
 KIND_BINS = {
     # 50 bolts (21 g, an 8 mm shank) spread thin in the large bin: 3.1 % of 96 grasps there, 20.8 % in this one
     ("bolt", "real"): SMALL_BIN,
+    # strawberries, 25 mm across like the small shapes, spread as thin: 2.1 % of 48 grasps there, 12.5 % here
+    ("strawberry", "real"): SMALL_BIN,
+    # 50 cones and pyramids (0.26 and 0.21-0.33 of a cube's volume) pile half as deep as 50 cubes; with
+    # their narrow spread (rollout.settings.KIND_SETTINGS) 0.0-10.4 % of 48 grasps in the large bin, 12.5-41.7 %
+    # here, where the open claw touches the walls at the end of 0-9 of some 70 ticks (docs/rollout.md)
+    ("cone", "large"): SMALL_BIN,
+    ("square_pyramid", "large"): SMALL_BIN,
+    ("triangular_pyramid", "large"): SMALL_BIN,
 }
 
 

@@ -114,3 +114,4 @@ class GraspConfig:
     def from_json(cls, text: str) -> "GraspConfig":
         fields = json.loads(text)
         return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in fields.items()})
+

@@ -98,6 +98,33 @@ def parse_settings(assignments) -> dict:
     return settings
 
 
+# Kinds and sizes whose routine is not the defaults, as named settings, each measured on the same grasp
+# ids (docs/rollout.md, "Settings per kind and size", gives the table, the reasons and the commands).
+# Their bins are mogx.models.scene.KIND_BINS. A run records the ones it used (mogx.collect.run), and a
+# run's --set overrides them.
+NARROW_SPREAD_RAD = (0.0, 0.5)  # F1 and F2 side by side opposite F3: a two-sided scoop
+# 3 x 2 kg: the BarrettHand's rated active load at each of three fingertips (barrett_constants, [BH-WIKI]),
+# within a UR5e's 150 N protective force limit
+FINGERTIP_RATED_PUSH_N = 3 * 2.0 * 9.81
+KIND_SETTINGS: dict[tuple[str, str], dict] = {
+    # cones and pyramids, 0.21-0.33 of a cube's volume, pile shallow and the open claw stands on their
+    # points; closing across the pile as a scoop picks 4-6 times as often as the full spread range. The
+    # large ones also get the small sizes' bin (mogx.models.scene.KIND_BINS); the small ones, already in it,
+    # an arm that pushes the claw into the pile up to the fingertips' rated load instead
+    ("cone", "small"): {"spread_range_rad": NARROW_SPREAD_RAD, "wrist_push_n": FINGERTIP_RATED_PUSH_N},
+    ("cone", "large"): {"spread_range_rad": NARROW_SPREAD_RAD},
+    ("square_pyramid", "large"): {"spread_range_rad": NARROW_SPREAD_RAD},
+    ("triangular_pyramid", "small"): {"spread_range_rad": NARROW_SPREAD_RAD, "wrist_push_n": FINGERTIP_RATED_PUSH_N},
+    ("triangular_pyramid", "large"): {"spread_range_rad": NARROW_SPREAD_RAD},
+}
+
+
+def kind_configs(kind: str, size: str, settings: dict = None, n_objects: int = None) -> tuple[GraspConfig, SceneConfig]:
+    """The configs of one kind and size on today's defaults: its own KIND_SETTINGS, then `settings`."""
+    scene = SceneConfig(kind, size) if n_objects is None else SceneConfig(kind, size, n_objects)
+    return apply_settings(GraspConfig(), scene, {**KIND_SETTINGS.get((kind, size), {}), **(settings or {})})
+
+
 def apply_settings(grasp: GraspConfig, scene: SceneConfig, settings: dict) -> tuple[GraspConfig, SceneConfig]:
     """The configs with `settings` (parse_settings' output, or the same read back from JSON) applied."""
     changes = {GraspConfig: {}, SceneConfig: {}, BinConfig: {}}
