@@ -22,7 +22,7 @@ from mogx.analysis.types import PAPER_NAMES, Thresholds, finger_angle_rad, label
 from mogx.models import barrett_constants as bh
 from mogx.models.scene import SceneConfig, compile_scene
 from mogx.rollout.config import GraspConfig
-from mogx.rollout.evaluate import PART_NAMES, evaluate, finger_bit
+from mogx.rollout.evaluate import PART_NAMES, evaluate
 from mogx.rollout.scene_state import SceneLayout, set_hand_pose
 
 ROOT = Path(__file__).resolve().parents[1]

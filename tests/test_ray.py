@@ -364,13 +364,16 @@ def test_progress_shows_each_kinds_rate_and_the_runs_time_to_its_goal(monkeypatc
                     max_attempts=50, n_objects=10, seed=0, grasp=GraspConfig())
     out = io.StringIO()  # not a terminal: log blocks
     shown = progress.Progress(run, Counts(), quiet=False, out=out)
-    # spheres: 2 more successes at 1 in 5; cones: none yet, so up to their --max-attempts
+    # spheres: 2 more successes at 1 in 5; cones: none yet, so up to their --max-attempts, and likely
+    # 4 at the spheres' 1 in 5
     assert shown.remaining_attempts(0) == 10 and shown.remaining_attempts(1) == 50
+    assert shown.expected_attempts(0) == 10 and shown.expected_attempts(1) == 20
     monkeypatch.setattr(progress, "LOG_EVERY_S", 0.0)
+    shown.attempts_before = shown.successes_before = 0  # as if this run made them: a rate, so an ETA
     shown.update()
     text = out.getvalue()
     assert "sphere large: attempts 10 successes 2 (20.0%)" in text and "cone small: attempts 0" in text
-    assert "successes/s" in text
+    assert "successes/s" in text and " ETA " in text and "(at most " in text
     quiet = io.StringIO()
     progress.Progress(run, Counts(), quiet=True, out=quiet).update()
     assert quiet.getvalue() == ""

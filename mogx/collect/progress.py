@@ -40,6 +40,18 @@ class Progress:
         cap = run.max_attempts - attempts
         return min(cap, (run.successes - successes) * attempts / successes) if successes else cap
 
+    def expected_attempts(self, i: int) -> float:
+        """Attempts stream i is likely to need: as remaining_attempts where it has a success; before its
+        first, at the rate of the run's streams that have one (still at most its --max-attempts)."""
+        store, run = self.store, self.run
+        if store.finished(i) or run.attempts is not None or store.successes(i):
+            return self.remaining_attempts(i)
+        n = range(len(run.streams))
+        attempts = sum(store.attempts(j) for j in n if store.successes(j))
+        successes = sum(store.successes(j) for j in n)
+        cap = self.remaining_attempts(i)
+        return min(cap, run.successes * attempts / successes) if successes else cap
+
     def stream_line(self, i: int) -> str:
         a, s = self.store.attempts(i), self.store.successes(i)
         return f"attempts {a} successes {s} ({s / max(a, 1):.1%})" + ("  done" if self.store.finished(i) else "")
@@ -51,8 +63,12 @@ class Progress:
         line = (f"attempts {attempts} successes {successes} "
                 f"{(successes - self.successes_before) / elapsed:.3f} successes/s {grasp_rate:.2f} grasps/s")
         if grasp_rate > 0:
-            remaining = sum(self.remaining_attempts(i) for i in range(len(self.run.streams)))
-            line += f" ETA {_duration(remaining / grasp_rate)}"
+            streams = range(len(self.run.streams))
+            expected = sum(self.expected_attempts(i) for i in streams)
+            most = sum(self.remaining_attempts(i) for i in streams)
+            line += f" ETA {_duration(expected / grasp_rate)}"
+            if most > expected:  # a kind without a success yet may take up to its --max-attempts
+                line += f" (at most {_duration(most / grasp_rate)})"
         return line
 
     def update(self) -> None:

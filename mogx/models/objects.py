@@ -14,7 +14,6 @@ size is called `real`.
 """
 
 import dataclasses
-from typing import Callable
 
 import mujoco
 import numpy as np

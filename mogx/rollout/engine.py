@@ -15,7 +15,6 @@ import importlib.util
 
 import jax
 import jax.numpy as jp
-import mujoco
 import numpy as np
 
 from mogx.models.scene import SceneConfig, compile_scene, settled_piles
