@@ -113,6 +113,7 @@ KIND_SETTINGS: dict[tuple[str, str], dict] = {
     # an arm that pushes the claw into the pile up to the fingertips' rated load instead
     ("cone", "small"): {"spread_range_rad": NARROW_SPREAD_RAD, "wrist_push_n": FINGERTIP_RATED_PUSH_N},
     ("cone", "large"): {"spread_range_rad": NARROW_SPREAD_RAD},
+    ("square_pyramid", "small"): {"spread_range_rad": NARROW_SPREAD_RAD, "wrist_push_n": FINGERTIP_RATED_PUSH_N},
     ("square_pyramid", "large"): {"spread_range_rad": NARROW_SPREAD_RAD},
     ("triangular_pyramid", "small"): {"spread_range_rad": NARROW_SPREAD_RAD, "wrist_push_n": FINGERTIP_RATED_PUSH_N},
     ("triangular_pyramid", "large"): {"spread_range_rad": NARROW_SPREAD_RAD},
