@@ -292,3 +292,14 @@ def test_fingers_curled_to_one_side_hold_a_cup_not_tracks():
     spoon = [{"f1_distal": REST_N, "f3_distal": REST_N}, {"f2_distal": REST_N}]
     assert label(record(175, LARGE_DEG, spoon)) == "cup"
     assert label(record(60, LARGE_DEG, spoon)) == "funnel"
+
+
+def test_one_hand_forms_one_shape_a_wrap_touching_the_palm_is_cylindrical_not_also_a_funnel():
+    """The shape types "usually involve all fingers": one hand, one shape. Three fingers wrapped round
+    objects that touch the palm, adducted and stopped by them, are the cylindrical shape ("finger and
+    palm"), though the same objects near the palm between opposed fingers meet a funnel's conditions too."""
+    wrap = record(0, LARGE_DEG, [{"palm": REST_N, "f1_proximal": PRESS_N}, {"f2_proximal": PRESS_N},
+                                 {"f3_proximal": PRESS_N, "palm": REST_N}],
+                  together=[(0, 1, REST_N), (1, 2, REST_N)], stopped=(1, 2, 3))
+    assert label(wrap) == "cylindrical"
+    assert "Funnel: FITS" in explain(read_grasp(**wrap))

@@ -371,9 +371,10 @@ def grasp_types(g: Grasp, t: Thresholds = Thresholds()) -> np.ndarray:
         if name is not None:
             counts[TYPES.index(name)] += 1
     rest = contained(g, t)
-    if rest.held_count:
-        for name, conditions in shape_conditions(rest, t).items():
-            counts[TYPES.index(name)] = _fits(conditions)
+    if rest.held_count:  # one hand forms one shape: the first that fits, the palm's wrap before the funnel
+        name = next((n for n, conditions in shape_conditions(rest, t).items() if _fits(conditions)), None)
+        if name is not None:
+            counts[TYPES.index(name)] = 1
     return counts
 
 
