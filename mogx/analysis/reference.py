@@ -86,7 +86,8 @@ def agreement(reference: dict, rules: dict) -> dict:
 
 def sample(ds, n: int, seed: int) -> list[dict]:
     """`n` successes of a data set, spread over its kinds and sizes as evenly as `n` allows (the kinds
-    that get one more drawn at random), each split at random into tune or held-out, half and half."""
+    that get one more drawn at random; fewer where a kind has fewer successes than its share), each split
+    at random into tune or held-out, half and half."""
     rng = np.random.default_rng(seed)
     rows = np.flatnonzero(ds["success"])
     kinds = np.char.add(np.char.add(ds["object"][rows], "/"), ds["size"][rows])

@@ -5,8 +5,8 @@ A grasp is drawn so that a reader can label it by eye: three views close to the 
 every grasp is seen the same way whatever its yaw), a light background, a brighter
 headlight, the hand translucent with each finger in its own light tint (F1 blue, F2 green,
 F3, the thumb, orange) so that one can tell which finger an object lies on, each held
-object in its own strong colour so that one can count them, the contact forces on the held
-objects as arrows (1 cm a newton: a press shows, an object's weight barely), and the bin
+object in its own strong colour so that one can count them, every contact's normal force as an
+arrow (1 cm a newton: a press shows, an object's weight barely), and the bin
 and the objects left in it hidden (they are below the lifted hand and only hide it).
 """
 

@@ -78,8 +78,9 @@ KIND_BINS = {
     # strawberries, 25 mm across like the small shapes, spread as thin: 2.1 % of 48 grasps there, 12.5 % here
     ("strawberry", "real"): SMALL_BIN,
     # 50 cones and pyramids (0.26 and 0.21-0.33 of a cube's volume) pile half as deep as 50 cubes; with
-    # their narrow spread (rollout.settings.KIND_SETTINGS) 0.0-10.4 % of 48 grasps in the large bin, 12.5-41.7 %
-    # here, where the open claw touches the walls at the end of 0-9 of some 70 ticks (docs/rollout.md)
+    # their narrow spread (rollout.settings.KIND_SETTINGS) 2.1-22.9 % of 48 grasps in the large bin
+    # (sweep_s9_pointed), 12.5-41.7 % here, where the open claw touches the walls at the end of 0-9 of
+    # some 70 ticks (docs/rollout.md)
     ("cone", "large"): SMALL_BIN,
     ("square_pyramid", "large"): SMALL_BIN,
     ("triangular_pyramid", "large"): SMALL_BIN,

@@ -114,4 +114,3 @@ class GraspConfig:
     def from_json(cls, text: str) -> "GraspConfig":
         fields = json.loads(text)
         return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in fields.items()})
-

@@ -108,7 +108,9 @@ NARROW_SPREAD_RAD = (0.0, 0.5)  # F1 and F2 side by side opposite F3: a two-side
 FINGERTIP_RATED_PUSH_N = 3 * 2.0 * 9.81
 KIND_SETTINGS: dict[tuple[str, str], dict] = {
     # cones and pyramids, 0.21-0.33 of a cube's volume, pile shallow and the open claw stands on their
-    # points; closing across the pile as a scoop picks 4-6 times as often as the full spread range. The
+    # points; closing across the pile as a scoop picks 2.5-3 times as often as the full spread range in
+    # the large ones' bin; in the small ones' the small cones' and triangular pyramids' spread alone 3-5
+    # times, with the push 5-8 times (48 grasps each, docs/rollout.md). The
     # large ones also get the small sizes' bin (mogx.models.scene.KIND_BINS); the small ones, already in it,
     # an arm that pushes the claw into the pile up to the fingertips' rated load instead
     ("cone", "small"): {"spread_range_rad": NARROW_SPREAD_RAD, "wrist_push_n": FINGERTIP_RATED_PUSH_N},
