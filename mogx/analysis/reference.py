@@ -2,7 +2,7 @@
 
     python -m mogx.analysis.reference sample runs/paper25_s9 --n 60 --command "..." --out new.json
     python -m mogx.analysis.reference sheets tests/data/reference_labels.json --out sheets/
-    python -m mogx.analysis.reference agree tests/data/reference_labels.json
+    python -m mogx.analysis.reference agree tests/data/reference_labels.json [more.json ...]
 
 The JSON file names, for each data set it draws from, the command that collects it (its source: the
 grasps are replayed from it, the data set itself is not kept) and, per grasp, the label given by eye
@@ -11,6 +11,8 @@ set the thresholds, "held_out": only to measure agreement) and a note of what th
 optionally, a second labeller's independent label and note (second_label, second_note).
 `sample` draws the grasps of a new set from a data set's successes, spread evenly over its kinds and
 sizes, and writes them with empty labels (it never overwrites a file: labels are not to be lost);
+`--exclude` leaves out the grasps of sets already labelled, `--split` puts every drawn grasp in one
+split (a fresh held-out set);
 `sheets` draws the pictures the labels are given from (two grasps a sheet, three views each, the
 grasp id only: no rule's label); `agree` prints exact agreement per split and the confusions.
 """
@@ -30,8 +32,18 @@ from mogx.analysis.types import TYPES, UNLABELLED, label_all, label_name
 SPLITS = ("tune", "held_out")
 
 
-def load(path) -> dict:
-    reference = json.loads(Path(path).read_text())
+def load(*paths) -> dict:
+    """One reference set from one or more files (their data sets and grasps joined)."""
+    reference = dict(datasets={}, grasps=[])
+    for path in paths:
+        part = json.loads(Path(path).read_text())
+        for name, source in part["datasets"].items():
+            if reference["datasets"].setdefault(name, source)["dir"] != source["dir"]:
+                raise ValueError(f"{path}: data set {name!r} names another dir than an earlier file's")
+        reference["grasps"] += part["grasps"]
+    ids = Counter((g["dataset"], g["grasp_id"]) for g in reference["grasps"])
+    if max(ids.values(), default=1) > 1:
+        raise ValueError(f"grasps labelled twice: {sorted(k for k, c in ids.items() if c > 1)}")
     for g in reference["grasps"]:
         if g["split"] not in SPLITS:
             raise ValueError(f"grasp {g['grasp_id']}: split {g['split']!r}; valid: {', '.join(SPLITS)}")
@@ -84,12 +96,15 @@ def agreement(reference: dict, rules: dict) -> dict:
     return result
 
 
-def sample(ds, n: int, seed: int) -> list[dict]:
+def sample(ds, n: int, seed: int, split: str | None = None, exclude=()) -> list[dict]:
     """`n` successes of a data set, spread over its kinds and sizes as evenly as `n` allows (the kinds
     that get one more drawn at random; fewer where a kind has fewer successes than its share), each split
-    at random into tune or held-out, half and half."""
+    at random into tune or held-out, half and half, or all into `split`; none whose grasp id is in `exclude`
+    (a grasp id is the same grasp in every data set collected on the same settings)."""
+    if split is not None and split not in SPLITS:
+        raise ValueError(f"--split {split!r}; valid: {', '.join(SPLITS)}")
     rng = np.random.default_rng(seed)
-    rows = np.flatnonzero(ds["success"])
+    rows = np.flatnonzero(ds["success"] & ~np.isin(ds["grasp_id"], list(exclude)))
     kinds = np.char.add(np.char.add(ds["object"][rows], "/"), ds["size"][rows])
     groups = sorted(set(kinds))
     if not 0 < n <= len(rows):
@@ -100,7 +115,7 @@ def sample(ds, n: int, seed: int) -> list[dict]:
     for group, count in zip(groups, counts):
         members = rows[kinds == group]
         drawn.extend(rng.choice(members, min(count, len(members)), replace=False))
-    splits = np.resize(np.array(SPLITS), len(drawn))[rng.permutation(len(drawn))]
+    splits = np.resize(np.array(SPLITS if split is None else [split]), len(drawn))[rng.permutation(len(drawn))]
     grasp_ids = ds["grasp_id"]
     return [dict(grasp_id=int(grasp_ids[r]), kind=f"{ds['object'][r]}/{ds['size'][r]}", split=str(split),
                  label="", note="") for r, split in zip(drawn, splits)]
@@ -132,17 +147,20 @@ def sheets(reference: dict, root: Path, out: Path, per_sheet: int = 2, width: in
     return written
 
 
-def write_sample(data_dir: Path, n: int, seed: int, command: str | None, out: Path) -> int:
+def write_sample(data_dir: Path, n: int, seed: int, command: str | None, out: Path, split: str | None = None,
+                 exclude=()) -> int:
     if out.exists():
         raise FileExistsError(f"{out} exists; sample writes a new file only (its labels would be lost)")
     if not command:
         raise ValueError("sample needs --command: the command that collects the data set, its source")
+    excluded = [g["grasp_id"] for g in load(*exclude)["grasps"]] if exclude else []
     with mogx_dataset.open(data_dir) as ds:
-        grasps = sample(ds, n, seed)
+        grasps = sample(ds, n, seed, split, excluded)
     name = data_dir.name
     for g in grasps:
         g["dataset"] = name
-    reference = dict(about=f"drawn by: python -m mogx.analysis.reference sample {data_dir} --n {n} --seed {seed}",
+    flags = (f" --split {split}" if split else "") + "".join(f" --exclude {path}" for path in exclude)
+    reference = dict(about=f"drawn by: python -m mogx.analysis.reference sample {data_dir} --n {n} --seed {seed}{flags}",
                      datasets={name: dict(dir=str(data_dir), command=command)}, grasps=grasps)
     out.write_text(json.dumps(reference, indent=1) + "\n")
     print(f"{out}: {len(grasps)} grasps to label")
@@ -153,10 +171,13 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m mogx.analysis.reference", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("action", help="sample, sheets or agree")
-    p.add_argument("labels", help="the reference set's JSON file (sample: the data set's DIR)")
+    p.add_argument("labels", nargs="+", help="the reference set's JSON file(s) (sample: the data set's DIR)")
     p.add_argument("--n", type=int, default=60, help="sample: how many successes (default 60)")
     p.add_argument("--seed", type=int, default=0, help="sample: the draw's seed (default 0)")
     p.add_argument("--command", help="sample: the command that collects the data set (its source)")
+    p.add_argument("--split", help=f"sample: put every drawn grasp in this split ({', '.join(SPLITS)})")
+    p.add_argument("--exclude", action="append", default=[],
+                   help="sample: leave out the grasps of this reference set's file (repeatable)")
     p.add_argument("--root", default=".", help="where the source data sets' dirs are (default .)")
     p.add_argument("--out", help="sheets: the directory to write; sample: the JSON file to write")
     args = p.parse_args(argv)
@@ -166,8 +187,11 @@ def main(argv=None) -> int:
         p.error(f"{args.action} needs --out")
     try:
         if args.action == "sample":
-            return write_sample(Path(args.labels), args.n, args.seed, args.command, Path(args.out))
-        reference = load(args.labels)
+            if len(args.labels) != 1:
+                raise ValueError(f"sample draws from one data set's DIR, got {len(args.labels)}: {args.labels}")
+            return write_sample(Path(args.labels[0]), args.n, args.seed, args.command, Path(args.out), args.split,
+                                args.exclude)
+        reference = load(*args.labels)
         root = Path(args.root)
         if args.action == "sheets":
             for path in sheets(reference, root, Path(args.out)):
