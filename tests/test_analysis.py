@@ -327,6 +327,10 @@ def test_reference_sample_spreads_over_kinds_is_seeded_and_never_overwrites(tiny
     assert first == again and {g["grasp_id"] for g in first} <= successes and len({g["grasp_id"] for g in first}) == 6
     assert sorted(g["split"] for g in first) == ["held_out"] * 3 + ["tune"] * 3
     assert {g["kind"] for g in first} == {"sphere/large"}
+    fresh = reference.sample(ds, 4, seed=3, split="held_out", exclude=[g["grasp_id"] for g in first])
+    assert {g["split"] for g in fresh} == {"held_out"} and not {g["grasp_id"] for g in fresh} & {g["grasp_id"] for g in first}
+    with pytest.raises(ValueError, match="--split 'test'; valid: tune, held_out"):
+        reference.sample(ds, 4, seed=3, split="test")
     out = tmp_path / "labels.json"
     out.write_text("{}")
     cmd = [sys.executable, "-m", "mogx.analysis.reference", "sample", str(tiny), "--command", "python -m mogx.collect",
@@ -338,3 +342,5 @@ def test_reference_sample_spreads_over_kinds_is_seeded_and_never_overwrites(tiny
     assert too_many.returncode == 2 and "--n must be in [1, " in too_many.stderr and not out.exists()
     assert subprocess.run(cmd + ["--n", "4"], capture_output=True).returncode == 0
     assert len(reference.load(out)["grasps"]) == 4
+    with pytest.raises(ValueError, match="grasps labelled twice"):
+        reference.load(out, out)  # two files may not label one grasp twice

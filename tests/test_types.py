@@ -260,10 +260,12 @@ def test_the_reference_set_is_well_formed():
 
     from mogx.analysis import reference
 
-    ref = reference.load(Path(__file__).parent / "data" / "reference_labels.json")
+    data = Path(__file__).parent / "data"
+    ref = reference.load(*(data / f"reference_labels{s}.json" for s in ("", "_s11", "_s11b")))
     grasps = ref["grasps"]
-    assert len(grasps) == 60 and len({g["grasp_id"] for g in grasps}) == 60
-    assert sum(g["split"] == "held_out" for g in grasps) == 30
+    assert len(grasps) == 120 and len({(g["dataset"], g["grasp_id"]) for g in grasps}) == 120
+    assert {g["grasp_id"] for g in grasps if g["split"] == "held_out"} == {
+        g["grasp_id"] for g in reference.load(data / "reference_labels_s11b.json")["grasps"]}
     assert all(g["label"] and g["note"] and g["dataset"] in ref["datasets"] for g in grasps)
     assert all(source["command"].startswith("python -m mogx.collect") for source in ref["datasets"].values())
 
@@ -281,6 +283,15 @@ def test_agreement_counts_exact_labels_and_names_the_confusions():
     ref["grasps"][0]["second_label"], ref["grasps"][1]["second_label"] = "cup", "cup & abduction_clip"
     result = agreement(ref, {1: "cup", 2: "cup & abduction_clip", 3: "unlabelled"})["held_out"]
     assert result["labellers_agree"] == 1 and result["second_agrees_with_rules"] == 2
+
+
+def test_a_cup_needs_all_fingers_bending_upward_not_only_the_one_holding_the_objects():
+    """Cup: "All fingers are bending upward to form a space to hold the objects". Objects resting out on F3's
+    curl while F1 and F2 curl as far beside it are a cup, though F3 itself stops short of the other two; the
+    same objects on F3 curled far while F1 and F2 stay near the preshape are not: not all fingers bend up."""
+    on_f3 = [{"f3_proximal": REST_N, "f3_distal": REST_N}, {"f3_distal": REST_N}]
+    assert label(record(0, [LARGE_DEG, LARGE_DEG, LARGE_DEG - 30], on_f3, depth_mm=CURL_MM)) == "cup"
+    assert "cup" not in types_of(record(0, [SMALL_DEG, SMALL_DEG, LARGE_DEG], on_f3, depth_mm=CURL_MM))
 
 
 def test_fingers_curled_to_one_side_hold_a_cup_not_tracks():

@@ -63,15 +63,16 @@ class Thresholds:
     # the palm's plane, proximal + 42 deg rest + distal (0: the finger lies flat along the palm, 90: the
     # link points straight out of the palm, 180: it lies parallel to the palm again, pointing inward).
     # "Large" from 150 deg, within 30 deg of parallel to the palm or past it: the link is a floor under
-    # the objects. Every cup of the tune half by eye has its touching fingers' distal links at 156-199 deg
-    # on average (docs/types.md)
+    # the objects. Every cup of session 10's 60 labelled by eye has its three distal links at 156-199 deg on
+    # average (docs/types.md)
     upward_from_rad: float = np.deg2rad(150.0)
     # where the objects lie in the hand, as the depth of their centres below the palm's face: a funnel holds
     # them in its wide end, among the converging proximal links, a cup on its floor, the curled distal
-    # links, whose joints stand A2 sin(proximal) = 56-70 mm below the proximal axes. 46 mm parts the tune
-    # half's funnels by eye (mean depth a grasp: median 29 mm, 14 of 16 within 46) from its cups (median
-    # 58 mm, 8 of 9 beyond) (docs/types.md)
-    funnel_depth_m: float = 0.046
+    # links, whose joints stand A2 sin(proximal) = 56-70 mm below the proximal axes. 38 mm, the middle of
+    # the 36-41 mm over which the 90 tune grasps labelled by eye agree best, parts their funnels (mean depth
+    # a grasp: median 30 mm, 31 of 40 within) from their cups (median 56 mm, 37 of 39 beyond); session 10
+    # set 46 mm on 30 of them (docs/types.md)
+    funnel_depth_m: float = 0.038
     # a finger "flexed till reaching a certain resistance": its motor target more than 10 deg
     # (3 closing steps of the paper's 3 deg) ahead of its proximal link
     resistance_lag_rad: float = np.deg2rad(10.0)
@@ -259,8 +260,11 @@ def shape_conditions(g: Grasp, t: Thresholds) -> dict[str, list[Condition]]:
     bent, angles = _bent_up(g, touching, t)
     small = Condition("small flexion: the touching fingers' distal links not bent upward", not bent,
                       f"distal links {angles}")
-    large = Condition("large flexion: the distal links holding the objects bend upward", bent and bool(touching),
-                      f"distal links {angles}")
+    # the cup's words are "All fingers are bending upward": the hand's three, not only those the objects touch
+    # (objects on one curled finger beside two others curled as far still lie in a cup)
+    all_bent, all_angles = _bent_up(g, (), t)
+    large = Condition("large flexion: all fingers' distal links bend upward", all_bent and bool(touching),
+                      f"distal links {all_angles}")
     depth = g.mean_depth_m
     where = f"mean depth {depth * 1000:.0f} mm below the palm, a funnel's within {t.funnel_depth_m * 1000:.0f} mm"
     inside = Condition("the objects lie in the funnel's wide end, near the palm", bool(depth < t.funnel_depth_m), where)
