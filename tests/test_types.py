@@ -22,6 +22,7 @@ from mogx.rollout.evaluate import PART_NAMES
 PRESS_N = 4.0  # a finger driven against an object by its motor
 REST_N = 0.15  # an object resting on a part: its weight
 SMALL_DEG, LARGE_DEG = 80.0, 130.0  # proximal flexion: a little past the 69 deg preshape, near the 140 deg stop
+TRACKS_DEG = [LARGE_DEG, LARGE_DEG, SMALL_DEG]  # F1, F2 curled into rails, F3 a wall at the tracks' end
 NEAR_MM, CURL_MM = 30.0, 65.0  # an object's centre below the palm's face: among the proximal links, on the distal
 
 
@@ -72,9 +73,9 @@ GRASPS = {
     # "All fingers are bending upward to form a space": each object rests in the curl of one finger
     "cup": (record(0, LARGE_DEG, [{"f1_proximal": REST_N, "f1_distal": REST_N}, {"f3_proximal": REST_N}],
                    depth_mm=CURL_MM), "cup"),
-    # "Two fingers form two tracks so that the objects stay on the tracks": F1, F2 side by side, curled
-    # under an object that lies across both
-    "tracks": (record(0, LARGE_DEG, [{"f1_distal": REST_N, "f2_distal": REST_N}], depth_mm=CURL_MM), "tracks"),
+    # "Two fingers form two tracks so that the objects stay on the tracks, while a third finger may also be applied
+    # to block the end": F1, F2 side by side, curled under an object that lies across both, F3 a wall facing them
+    "tracks": (record(0, TRACKS_DEG, [{"f1_distal": REST_N, "f2_distal": REST_N}], depth_mm=CURL_MM), "tracks"),
     # "Fingers form a shape like a wire basket ... The objects are squeezed together"
     "inverse_basket": (record(60, SMALL_DEG, [{"palm": REST_N, "f1_distal": PRESS_N}, {"f2_distal": PRESS_N},
                                               {"f3_distal": PRESS_N, "palm": REST_N}],
@@ -111,7 +112,7 @@ NEAR_MISSES = {
     "inverse_basket": (record(60, SMALL_DEG, [{"f1_proximal": REST_N}, {"f2_proximal": REST_N}, {"f3_proximal": REST_N}],
                               together=[(0, 1, REST_N), (1, 2, REST_N)]), "funnel"),
     # the sides only graze the object, which lies on the rails F1 and F2
-    "abduction_clip": (record(10, LARGE_DEG, [{"f1_side": REST_N, "f2_side": REST_N, "f1_distal": REST_N,
+    "abduction_clip": (record(10, TRACKS_DEG, [{"f1_side": REST_N, "f2_side": REST_N, "f1_distal": REST_N,
                                                "f2_distal": REST_N}], depth_mm=CURL_MM), "tracks"),
     # no palm: F3's tip presses the object on F1
     "finger_palm_clip": (record(0, LARGE_DEG, [{"f3_tip": PRESS_N, "f1_proximal": PRESS_N}]), "fingertip_finger_pinch"),
@@ -242,7 +243,7 @@ COMBINATIONS = {
     "cup & finger_palm_clip": record(0, LARGE_DEG, [{"f1_proximal": REST_N}, {"f2_distal": REST_N},
                                                     {"palm": PRESS_N, "f3_proximal": PRESS_N}],
                                      depth_mm=[CURL_MM, CURL_MM, NEAR_MM]),
-    "tracks & finger_palm_clip": record(0, LARGE_DEG, [{"f1_distal": REST_N, "f2_distal": REST_N},
+    "tracks & finger_palm_clip": record(0, TRACKS_DEG, [{"f1_distal": REST_N, "f2_distal": REST_N},
                                                        {"palm": PRESS_N, "f3_proximal": PRESS_N}],
                                         depth_mm=[CURL_MM, NEAR_MM], stopped=(3,)),
 }
@@ -261,11 +262,11 @@ def test_the_reference_set_is_well_formed():
     from mogx.analysis import reference
 
     data = Path(__file__).parent / "data"
-    ref = reference.load(*(data / f"reference_labels{s}.json" for s in ("", "_s11", "_s11b")))
+    ref = reference.load(*(data / f"reference_labels{s}.json" for s in ("", "_s11", "_s11b", "_s11c")))
     grasps = ref["grasps"]
-    assert len(grasps) == 120 and len({(g["dataset"], g["grasp_id"]) for g in grasps}) == 120
+    assert len(grasps) == 150 and len({g["grasp_id"] for g in grasps}) == 150
     assert {g["grasp_id"] for g in grasps if g["split"] == "held_out"} == {
-        g["grasp_id"] for g in reference.load(data / "reference_labels_s11b.json")["grasps"]}
+        g["grasp_id"] for g in reference.load(data / "reference_labels_s11c.json")["grasps"]}
     assert all(g["label"] and g["note"] and g["dataset"] in ref["datasets"] for g in grasps)
     assert all(source["command"].startswith("python -m mogx.collect") for source in ref["datasets"].values())
 
@@ -283,6 +284,13 @@ def test_agreement_counts_exact_labels_and_names_the_confusions():
     ref["grasps"][0]["second_label"], ref["grasps"][1]["second_label"] = "cup", "cup & abduction_clip"
     result = agreement(ref, {1: "cup", 2: "cup & abduction_clip", 3: "unlabelled"})["held_out"]
     assert result["labellers_agree"] == 1 and result["second_agrees_with_rules"] == 2
+    # three labellers: the consensus is the label two of them gave; three different labels give none
+    ref["grasps"][0]["guided_labels"] = [{"label": "funnel"}, {"label": "funnel"}]  # the first said cup
+    ref["grasps"][1]["guided_labels"] = [{"label": "cup"}, {"label": "tracks"}]  # funnel & abduction_clip first
+    result = agreement(ref, {1: "cup", 2: "cup & abduction_clip", 3: "unlabelled"})["held_out"]["consensus"]
+    assert result["of"] == 2 and result["grasps"] == 1 and result["agree"] == 0
+    assert result["confusions"] == {"funnel -> cup": 1}
+    assert result["labellers_pairwise"] == {"0-1": 0, "0-2": 0, "1-2": 1}
 
 
 def test_a_cup_needs_all_fingers_bending_upward_not_only_the_one_holding_the_objects():
@@ -292,6 +300,15 @@ def test_a_cup_needs_all_fingers_bending_upward_not_only_the_one_holding_the_obj
     on_f3 = [{"f3_proximal": REST_N, "f3_distal": REST_N}, {"f3_distal": REST_N}]
     assert label(record(0, [LARGE_DEG, LARGE_DEG, LARGE_DEG - 30], on_f3, depth_mm=CURL_MM)) == "cup"
     assert "cup" not in types_of(record(0, [SMALL_DEG, SMALL_DEG, LARGE_DEG], on_f3, depth_mm=CURL_MM))
+
+
+def test_rails_whose_third_finger_curls_under_the_objects_too_are_a_cup_not_tracks():
+    """Tracks: "a third finger may also be applied to block the end of the tracks"; Cup: "All fingers are
+    bending upward to form a space". The same object across F1 and F2's curled rails is tracks while F3 stands
+    as a wall facing them, and a cup once F3 curls under the objects as well."""
+    across = [{"f1_distal": REST_N, "f2_distal": REST_N}]
+    assert label(record(0, TRACKS_DEG, across, depth_mm=CURL_MM)) == "tracks"
+    assert label(record(0, LARGE_DEG, across, depth_mm=CURL_MM)) == "cup"
 
 
 def test_fingers_curled_to_one_side_hold_a_cup_not_tracks():

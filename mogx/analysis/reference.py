@@ -41,13 +41,14 @@ def load(*paths) -> dict:
             if reference["datasets"].setdefault(name, source)["dir"] != source["dir"]:
                 raise ValueError(f"{path}: data set {name!r} names another dir than an earlier file's")
         reference["grasps"] += part["grasps"]
-    ids = Counter((g["dataset"], g["grasp_id"]) for g in reference["grasps"])
+    ids = Counter(g["grasp_id"] for g in reference["grasps"])  # one id, one grasp: sample --exclude keeps it so
     if max(ids.values(), default=1) > 1:
         raise ValueError(f"grasps labelled twice: {sorted(k for k, c in ids.items() if c > 1)}")
     for g in reference["grasps"]:
         if g["split"] not in SPLITS:
             raise ValueError(f"grasp {g['grasp_id']}: split {g['split']!r}; valid: {', '.join(SPLITS)}")
-        for t in set().union(*(_types(g[k]) for k in ("label", "second_label") if g.get(k))):
+        labels = [g[k] for k in ("label", "second_label") if g.get(k)] + [x["label"] for x in g.get("guided_labels", [])]
+        for t in set().union(*(_types(label) for label in labels)):
             if t not in TYPES and t != UNLABELLED:
                 raise ValueError(f"grasp {g['grasp_id']}: unknown type {t!r}; valid: {', '.join(TYPES)}")
     return reference
@@ -71,28 +72,50 @@ def rule_labels(reference: dict, root: Path) -> dict:
     return out
 
 
+def consensus(g: dict) -> str | None:
+    """The label that at least two of a grasp's three labellers gave (the first and the two guided), or None
+    (fewer than three labels, or three different ones)."""
+    labels = [g["label"]] + [x["label"] for x in g.get("guided_labels", [])]
+    label, count = Counter(labels).most_common(1)[0]
+    return label if len(labels) >= 3 and count >= 2 else None
+
+
+def _compare(pairs) -> tuple[int, Counter]:
+    """Exact agreements over (eye, rule) label pairs, and the confusions (eye's type -> rules' type or 'none')."""
+    same, confusions = 0, Counter()
+    for eye, rule in pairs:
+        same += eye == rule
+        if eye != rule:
+            missed, extra = _types(eye) - _types(rule), _types(rule) - _types(eye)
+            for t in missed or {"(count)"}:
+                for u in extra or {"none"}:
+                    confusions[f"{t} -> {u}"] += 1
+    return same, confusions
+
+
 def agreement(reference: dict, rules: dict) -> dict:
-    """Per split: grasps, exact agreements, and the confusions (eye's type, rules' type or 'none'); where
-    the set has a second labeller's labels, how often the two labellers agree with each other."""
+    """Per split: grasps, exact agreements with the first labeller, and the confusions; where the set has a
+    second labeller's labels, how often the two agree; where it has two guided labellers' labels, the same
+    against the three labellers' consensus, and how often each pair of the three labellers agrees."""
     result = {}
     for split in SPLITS:
         grasps = [g for g in reference["grasps"] if g["split"] == split]
-        second = [g for g in grasps if g.get("second_label")]
-        confusions = Counter()
-        same = 0
-        for g in grasps:
-            eye, rule = g["label"], rules[g["grasp_id"]]
-            same += eye == rule
-            if eye != rule:
-                missed, extra = _types(eye) - _types(rule), _types(rule) - _types(eye)
-                for t in missed or {"(count)"}:
-                    for u in extra or {"none"}:
-                        confusions[f"{t} -> {u}"] += 1
+        same, confusions = _compare((g["label"], rules[g["grasp_id"]]) for g in grasps)
         result[split] = dict(grasps=len(grasps), agree=same, share=same / max(len(grasps), 1),
                              confusions=dict(confusions.most_common()))
+        second = [g for g in grasps if g.get("second_label")]
         if second:
             result[split]["labellers_agree"] = sum(g["label"] == g["second_label"] for g in second)
             result[split]["second_agrees_with_rules"] = sum(g["second_label"] == rules[g["grasp_id"]] for g in second)
+        guided = [g for g in grasps if len(g.get("guided_labels", [])) == 2]
+        if guided:
+            agreed = [g for g in guided if consensus(g)]
+            same, confusions = _compare((consensus(g), rules[g["grasp_id"]]) for g in agreed)
+            labels = [[g["label"]] + [x["label"] for x in g["guided_labels"]] for g in guided]
+            result[split]["consensus"] = dict(
+                grasps=len(agreed), agree=same, share=same / max(len(agreed), 1), confusions=dict(confusions.most_common()),
+                labellers_pairwise={f"{a}-{b}": sum(ls[a] == ls[b] for ls in labels) for a, b in ((0, 1), (0, 2), (1, 2))},
+                of=len(guided))
     return result
 
 

@@ -289,10 +289,16 @@ def shape_conditions(g: Grasp, t: Thresholds) -> dict[str, list[Condition]]:
              and any({a, b} <= touch.palmar for _, touch, _, _ in g.groups)]
     on_rails = Condition("objects on two tracks: one object group lies on two fingers closing the same way",
                          bool(rails), f"rails {rails}")
-    # tracks need the table's opposable thumb (a third finger that may "block the end of the tracks"): with
-    # all fingers curled to one side, two of them under the objects are the cup's spoon, not tracks
-    off_track = Condition("not on tracks: no two fingers closing the same way under one object group while a third "
-                          "faces them", not (rails and facing), f"rails {rails}, opposed {facing}")
+    # tracks need the table's opposable thumb, a third finger that may "block the end of the tracks": with all
+    # fingers curled to one side, two of them under the objects are the cup's spoon, not tracks. And the third
+    # finger blocks as a wall, its distal link not bent upward: where it curls under the objects as well, "all
+    # fingers are bending upward to form a space", the cup (three labellers by the guide read these as cups)
+    walls = sorted({k for pair in rails for k in set(bh.FINGERS) - set(pair)
+                    if g.distal_link_rad[k - 1] < t.upward_from_rad and any(k in pair_ for pair_ in facing)})
+    blocked = Condition("a third finger faces the tracks as a wall that may block their end (not bent upward)",
+                        bool(walls), f"rails {rails}, opposed {facing}, walls {walls}")
+    off_track = Condition("not on tracks: no two fingers closing the same way under one object group with a third "
+                          "finger facing them as a wall", not (rails and walls), f"rails {rails}, walls {walls}")
     carried = Condition("fingers carry the objects on their palmar faces", len(g.touch.palmar) >= 1,
                         f"palmar faces of {sorted(g.touch.palmar)}")
     squeezed = Condition("the objects are squeezed together", g.squeezed, f"objects pressed together: {g.squeezed}")
@@ -312,7 +318,7 @@ def shape_conditions(g: Grasp, t: Thresholds) -> dict[str, list[Condition]]:
         "cylindrical": [adducted, resistance, palm, all_fingers],
         "funnel": [thumb, partial, palm_free, inside, resting],
         "cup": [no_thumb, large, no_palm, carried, in_curl, off_track],
-        "tracks": [thumb, partial, no_palm, on_rails, on_floor],
+        "tracks": [thumb, partial, no_palm, on_rails, blocked, on_floor],
         "inverse_basket": [thumb, partial, small, palm, all_fingers, squeezed, volume],
         "max": [thumb, full, small, palm, all_fingers],
     }
