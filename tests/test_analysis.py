@@ -344,3 +344,29 @@ def test_reference_sample_spreads_over_kinds_is_seeded_and_never_overwrites(tiny
     assert len(reference.load(out)["grasps"]) == 4
     with pytest.raises(ValueError, match="grasps labelled twice"):
         reference.load(out, out)  # two files may not label one grasp twice
+
+
+def test_pictures_leave_out_the_force_arrows_of_contacts_between_hidden_geoms():
+    """Seen from the camera under the lifted hand, a force arrow between two objects left in the bin filled
+    the view as a blot; a contact that touches anything drawn keeps its arrow."""
+    from mogx.analysis.render import _drop_hidden_contacts
+
+    model = mujoco.MjModel.from_xml_string("""<mujoco><worldbody><geom name="floor" type="plane" size="1 1 .1"/>
+        <body pos="0 0 .049"><freejoint/><geom name="a" size=".05"/></body>
+        <body pos="0 0 .148"><freejoint/><geom name="b" size=".05"/></body></worldbody></mujoco>""")
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    assert data.ncon == 2  # floor-a and a-b
+    option = mujoco.MjvOption()
+    option.flags[mujoco.mjtVisFlag.mjVIS_CONTACTFORCE] = True
+    hidden = {model.geom("floor").id, model.geom("a").id}
+    with mujoco.Renderer(model, 32, 32) as renderer:
+        renderer.update_scene(data, scene_option=option)
+        _drop_hidden_contacts(renderer.scene, data, hidden)
+        kept = {}
+        for geom in renderer.scene.geoms[: renderer.scene.ngeom]:
+            if geom.category == mujoco.mjtCatBit.mjCAT_DECOR:
+                pair = {data.contact[geom.objid].geom1, data.contact[geom.objid].geom2}
+                kept.setdefault(frozenset(pair), []).append(bool(geom.size.any()))
+    assert kept[frozenset(hidden)] and not any(kept[frozenset(hidden)])  # floor-a: both hidden, emptied
+    assert all(kept[frozenset({model.geom("a").id, model.geom("b").id})])  # a-b: b is drawn, kept

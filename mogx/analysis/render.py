@@ -25,6 +25,7 @@ FINGER_RGBA = {1: (0.55, 0.7, 1.0, 0.4), 2: (0.55, 0.95, 0.6, 0.4), 3: (1.0, 0.7
 HELD_RGBAS = ((0.85, 0.1, 0.05, 1), (0.55, 0.05, 0.6, 1), (0.1, 0.1, 0.1, 1), (0.85, 0.6, 0.0, 1),
               (0.0, 0.45, 0.5, 1), (0.9, 0.2, 0.6, 1))  # strong, and apart from the fingers' tints
 FORCE_M_PER_N = 0.01  # arrow length of a contact force
+HIDDEN_GROUP = 5  # the geom group of what a picture leaves out (MuJoCo draws groups 0-2 by default)
 BACKGROUND_RGB = (235, 238, 242)
 # (name, azimuth and elevation relative to the palm frame, distance): elevation +85 looks up at the
 # palmar side from below, closer, since the lifted palm stands only ~0.25 m above the floor
@@ -72,22 +73,41 @@ def hand_tints(model: mujoco.MjModel) -> dict:
     return tints
 
 
+def _drop_hidden_contacts(scene: mujoco.MjvScene, data: mujoco.MjData, hidden: set) -> None:
+    """Empties the force arrows of contacts between hidden geoms (objects left in the bin, the bin): seen
+    end-on from the camera below the hand, an arrow in the pile filled the view as a dark blot."""
+    for j in range(scene.ngeom):
+        geom = scene.geoms[j]
+        # MuJoCo's contact decor carries the contact's index as its objid (objtype unknown)
+        if (geom.category == mujoco.mjtCatBit.mjCAT_DECOR and geom.objtype == mujoco.mjtObj.mjOBJ_UNKNOWN
+                and 0 <= geom.objid < data.ncon):
+            contact = data.contact[geom.objid]
+            if contact.geom1 in hidden and contact.geom2 in hidden:
+                geom.size[:] = 0.0
+                geom.rgba[3] = 0.0
+
+
 def draw_views(model: mujoco.MjModel, data: mujoco.MjData, held_geoms: list, hidden_geoms, floor_geom: int,
                width: int = 320, height: int = 280) -> np.ndarray:
     """The VIEWS side by side, (height, width * len(VIEWS), 3) uint8. `held_geoms`: one array of geom
     ids per held object, each drawn in its own colour. The model's colours are restored after.
     The view from below hides the floor (the camera is under it)."""
-    rgba, headlight = model.geom_rgba.copy(), (model.vis.headlight.ambient.copy(), model.vis.headlight.diffuse.copy())
+    rgba, groups = model.geom_rgba.copy(), model.geom_group.copy()
+    headlight = (model.vis.headlight.ambient.copy(), model.vis.headlight.diffuse.copy())
     force_scale = model.vis.map.force
     try:
         for g, tint in hand_tints(model).items():
             model.geom_rgba[g] = tint
         for i, geoms in enumerate(held_geoms):
             model.geom_rgba[geoms] = HELD_RGBAS[i % len(HELD_RGBAS)]
-        model.geom_rgba[hidden_geoms, 3] = 0.0
+        # hidden geoms go to a group the scene leaves out: a transparent geom is still drawn into the depth
+        # buffer, and an object left in the bin just under the camera from below showed as a dark blot
+        model.geom_group[hidden_geoms] = HIDDEN_GROUP
+        hidden = set(np.asarray(hidden_geoms).tolist())
         # MuJoCo draws a force arrow F * map.force / stat.meanmass long (its visual/map docs)
         model.vis.map.force = FORCE_M_PER_N * model.stat.meanmass
         option = mujoco.MjvOption()
+        option.geomgroup[HIDDEN_GROUP] = 0
         option.flags[mujoco.mjtVisFlag.mjVIS_CONTACTFORCE] = True
         model.vis.headlight.ambient[:] = 0.45
         model.vis.headlight.diffuse[:] = 0.6
@@ -98,16 +118,18 @@ def draw_views(model: mujoco.MjModel, data: mujoco.MjData, held_geoms: list, hid
                 model.geom_rgba[floor_geom, 3] = 0.0 if name == "below" else rgba[floor_geom, 3]
                 camera = _palm_camera(data, palm, azimuth, elevation, distance)
                 renderer.update_scene(data, camera=camera, scene_option=option)
+                _drop_hidden_contacts(renderer.scene, data, hidden)
                 image = renderer.render().copy()
                 renderer.enable_depth_rendering()
-                renderer.update_scene(data, camera=camera)
+                renderer.update_scene(data, camera=camera, scene_option=option)
+                _drop_hidden_contacts(renderer.scene, data, hidden)
                 depth = renderer.render()
                 renderer.disable_depth_rendering()
                 image[depth >= 0.98 * depth.max()] = BACKGROUND_RGB  # nothing drawn there: the far plane
                 images.append(image)
         return np.concatenate(images, axis=1)
     finally:
-        model.geom_rgba[:] = rgba
+        model.geom_rgba[:], model.geom_group[:] = rgba, groups
         model.vis.headlight.ambient[:], model.vis.headlight.diffuse[:] = headlight
         model.vis.map.force = force_scale
 
