@@ -70,6 +70,9 @@ class BinConfig:
 # scaled with them (0.26 m: 0.81 of 0.32 m, as 25 mm is 0.78 of 32 mm) piles them about as deep
 # as 50 large ones (docs/rollout.md, "A bin for the small sizes").
 SMALL_BIN = BinConfig(inner_m=0.26, flat_m=0.08)
+# a bowl for the smallest light objects: the open claw (finger joints 0.10-0.13 m from the palm axis)
+# touches its walls on the way in, as a hand reaching into a bowl does
+BOWL_BIN = BinConfig(inner_m=0.20, flat_m=0.06)
 # Kinds and sizes whose bin is not their size's, each measured on the same grasp ids
 # (docs/rollout.md, "Bins per kind", gives the table and the command).
 KIND_BINS = {
@@ -84,6 +87,11 @@ KIND_BINS = {
     ("cone", "large"): SMALL_BIN,
     ("square_pyramid", "large"): SMALL_BIN,
     ("triangular_pyramid", "large"): SMALL_BIN,
+    # 50 peanuts (1.5 g, 13 mm across) lie one layer deep in the small bin, and the closing tips, which rise
+    # 4-5 cm from the preshape to the close, sweep over them (benchmarks/trace_grasp.py): 0 of 48 grasps
+    # there with their narrow spread and push (rollout.settings.KIND_SETTINGS), 30.2 % of 96 here, where the
+    # claw touches the walls at the end of 25-62 of 69-87 ticks in grasps 0-5 (session 11, docs/rollout.md)
+    ("peanut", "real"): BOWL_BIN,
 }
 
 

@@ -119,6 +119,9 @@ KIND_SETTINGS: dict[tuple[str, str], dict] = {
     ("square_pyramid", "large"): {"spread_range_rad": NARROW_SPREAD_RAD},
     ("triangular_pyramid", "small"): {"spread_range_rad": NARROW_SPREAD_RAD, "wrist_push_n": FINGERTIP_RATED_PUSH_N},
     ("triangular_pyramid", "large"): {"spread_range_rad": NARROW_SPREAD_RAD},
+    # peanuts, in their bowl-sized bin (KIND_BINS): the small pointed kinds' scoop and push, 30.2 % of 96
+    # grasps; 10.4 % of 48 with the arm's default 20 N push (docs/rollout.md, session 11)
+    ("peanut", "real"): {"spread_range_rad": NARROW_SPREAD_RAD, "wrist_push_n": FINGERTIP_RATED_PUSH_N},
 }
 
 
