@@ -8,9 +8,13 @@ record schema (mogx/rollout/record.py) on open.
     rows = ds.select(object="sphere", size="large")
     ds.row(rows[0])                # one grasp as a dict
     ds.join("runs/demo/report/labels.h5")   # mogx.analyze's labels, aligned to the rows
+
+    python -m mogx.dataset runs/demo   # attempts, successes and held counts per kind and size
 """
 
+import argparse
 import json
+import sys
 from pathlib import Path
 
 import h5py
@@ -125,3 +129,51 @@ class Dataset:
 
 def open(path) -> Dataset:  # noqa: A001  (mirrors h5py.File / builtins.open)
     return Dataset(path)
+
+
+HELD_BINS = 7  # held counts 0, 1, ..., 5 and 6 or more
+
+
+def summary(ds: Dataset) -> list[dict]:
+    """Per kind and size, in the run's stream order: attempts, successes, diverged and thrown-out
+    grasps, and the held-count histogram (HELD_BINS bins, the last 6 or more)."""
+    kinds, sizes = ds["object"].astype(str), ds["size"].astype(str)
+    streams = [tuple(s) for s in ds.config.get("streams", [])]
+    streams += sorted(set(zip(kinds, sizes)) - set(streams))
+    held, success = ds["held_count"], ds["success"]
+    diverged, thrown = ds["diverged"], ds["thrown_count"]
+    rows = []
+    for kind, size in streams:
+        mine = (kinds == kind) & (sizes == size)
+        if mine.any():
+            rows.append(dict(kind=kind, size=size, attempts=int(mine.sum()), successes=int(success[mine].sum()),
+                             diverged=int(diverged[mine].sum()), thrown=int((thrown[mine] > 0).sum()),
+                             held_hist=np.bincount(np.minimum(held[mine], HELD_BINS - 1), minlength=HELD_BINS).tolist()))
+    return rows
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m mogx.dataset", description="A data set's attempts, "
+                                     "successes and held counts per kind and size, as a markdown table.")
+    parser.add_argument("dir", help="a data set directory (or its grasps.h5) written by mogx.collect")
+    args = parser.parse_args(argv)
+    try:
+        ds = open(args.dir)
+    except (FileNotFoundError, ValueError) as error:
+        parser.error(str(error))
+    with ds:
+        rows = summary(ds)
+    print("| kind | size | attempts | successes | rate | held 0/1/2/3/4/5/6+ | diverged | thrown out |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
+    for r in rows:
+        print(f"| {r['kind']} | {r['size']} | {r['attempts']} | {r['successes']} | "
+              f"{100 * r['successes'] / r['attempts']:.1f}% | {'/'.join(map(str, r['held_hist']))} | "
+              f"{r['diverged']} | {r['thrown']} |")
+    total = lambda key: sum(r[key] for r in rows)
+    print(f"\n{total('attempts')} attempts, {total('successes')} successes, {total('diverged')} diverged, "
+          f"{total('thrown')} with an object thrown out")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

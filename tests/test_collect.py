@@ -295,3 +295,19 @@ def test_n_objects_is_the_setting_n_objects():
     assert parse("--n-objects", "12", "--set", "n_objects=12") == by_flag
     with pytest.raises(ValueError, match="n_objects given twice, as 12 and 20"):  # neither silently wins
         parse("--n-objects", "12", "--set", "n_objects=20")
+
+
+def test_dataset_summary_counts_every_attempt_once_per_kind_and_size(reference):
+    """`python -m mogx.dataset DIR`: per kind and size the attempts, successes (two or more held, the paper's
+    rule) and held-count histogram of the grasps themselves; a missing DIR exits 2 naming it."""
+    with mogx.dataset.open(reference) as ds:
+        rows = mogx.dataset.summary(ds)
+        held, success = ds["held_count"], ds["success"]
+    assert sum(r["attempts"] for r in rows) == len(held) == 12
+    assert sum(r["successes"] for r in rows) == int(success.sum()) == int((held >= 2).sum())
+    assert [sum(r["held_hist"]) for r in rows] == [r["attempts"] for r in rows]
+    assert sum(r["held_hist"][0] + r["held_hist"][1] for r in rows) == int((held < 2).sum())
+    printed = subprocess.run([sys.executable, "-m", "mogx.dataset", str(reference)], capture_output=True, text=True)
+    assert printed.returncode == 0 and f"12 attempts, {int(success.sum())} successes" in printed.stdout
+    missing = subprocess.run([sys.executable, "-m", "mogx.dataset", str(reference / "nope")], capture_output=True, text=True)
+    assert missing.returncode == 2 and "no mogx data set" in missing.stderr
