@@ -262,11 +262,11 @@ def test_the_reference_set_is_well_formed():
     from mogx.analysis import reference
 
     data = Path(__file__).parent / "data"
-    ref = reference.load(*(data / f"reference_labels{s}.json" for s in ("", "_s11", "_s11b", "_s11c")))
+    ref = reference.load(*(data / f"reference_labels{s}.json" for s in ("", "_s11", "_s11b", "_s11c", "_s11d")))
     grasps = ref["grasps"]
-    assert len(grasps) == 150 and len({g["grasp_id"] for g in grasps}) == 150
-    assert {g["grasp_id"] for g in grasps if g["split"] == "held_out"} == {
-        g["grasp_id"] for g in reference.load(data / "reference_labels_s11c.json")["grasps"]}
+    assert len(grasps) == 180 and len({g["grasp_id"] for g in grasps}) == 180
+    held_out = reference.load(data / "reference_labels_s11c.json", data / "reference_labels_s11d.json")["grasps"]
+    assert {g["grasp_id"] for g in grasps if g["split"] == "held_out"} == {g["grasp_id"] for g in held_out}
     assert all(g["label"] and g["note"] and g["dataset"] in ref["datasets"] for g in grasps)
     assert all(source["command"].startswith("python -m mogx.collect") for source in ref["datasets"].values())
 
