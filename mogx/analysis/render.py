@@ -100,8 +100,7 @@ def draw_views(model: mujoco.MjModel, data: mujoco.MjData, held_geoms: list, hid
             model.geom_rgba[g] = tint
         for i, geoms in enumerate(held_geoms):
             model.geom_rgba[geoms] = HELD_RGBAS[i % len(HELD_RGBAS)]
-        # hidden geoms go to a group the scene leaves out: a transparent geom is still drawn into the depth
-        # buffer, and an object left in the bin just under the camera from below showed as a dark blot
+        # hidden geoms go to a group the scene leaves out, so neither the colour nor the depth pass draws them
         model.geom_group[hidden_geoms] = HIDDEN_GROUP
         hidden = set(np.asarray(hidden_geoms).tolist())
         # MuJoCo draws a force arrow F * map.force / stat.meanmass long (its visual/map docs)
