@@ -87,9 +87,10 @@ KIND_BINS = {
     ("cone", "large"): SMALL_BIN,
     ("square_pyramid", "large"): SMALL_BIN,
     ("triangular_pyramid", "large"): SMALL_BIN,
-    # 50 peanuts (1.5 g, 13 mm across) lie one layer deep in the small bin, and the closing tips, which rise
-    # 4-5 cm from the preshape to the close, sweep over them (benchmarks/trace_grasp.py): 0 of 48 grasps
-    # there with their narrow spread and push (rollout.settings.KIND_SETTINGS), 30.2 % of 96 here, where the
+    # 50 peanuts (1.5 g, 13 mm across) lie one layer deep in the small bin, and those inside the closing claw
+    # slip out between its fingers (benchmarks/trace_grasp.py: 9 inside at the closing's start, 0 at its end,
+    # 5 against the fingers' sides): 0 of 48 grasps there with their narrow spread and push
+    # (rollout.settings.KIND_SETTINGS), 30.2 % of 96 in this bowl, where the
     # claw touches the walls at the end of 25-62 of 69-87 ticks in grasps 0-5 (session 11, docs/rollout.md)
     ("peanut", "real"): BOWL_BIN,
 }
