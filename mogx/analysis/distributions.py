@@ -17,7 +17,7 @@ import numpy as np
 
 from mogx import dataset as mogx_dataset
 from mogx.analysis.features import PROXIMAL, SPREAD, grasp_records, part_touch
-from mogx.analysis.types import LIFTED_JOINTS, PALM_FACE_M, Thresholds, distal_link_rad
+from mogx.analysis.types import LIFTED_JOINTS, Thresholds, distal_link_rad, object_depth_m
 from mogx.models import barrett_constants as bh
 
 
@@ -28,7 +28,7 @@ def measure(records: dict) -> dict:
     joints = records[LIFTED_JOINTS]
     proximal = joints[:, PROXIMAL]
     touching_finger = np.stack([touch[..., 1 + 4 * (k - 1): 5 + 4 * (k - 1)].any((1, 2)) for k in bh.FINGERS], 1)
-    depth = np.where(held, records["held_pose_palm"][..., 2] - PALM_FACE_M, np.nan)
+    depth = object_depth_m(held, records["held_pose_palm"])
     out = dict(spread_rad=joints[:, SPREAD[0]], distal_link_rad=distal_link_rad(joints)[touching_finger],
                depth_m=np.nanmean(depth, axis=1), lag_rad=(records["finger_target_final"] - proximal).ravel())
     if "hand_force_n" in records:

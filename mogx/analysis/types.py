@@ -207,14 +207,18 @@ def read_grasp(held_mask, held_contacts, contact_parts, joint_angles, finger_tar
     joints = np.asarray(joint_angles, float)
     proximal = joints[PROXIMAL]
     lag = np.asarray(finger_target_final, float) - proximal
-    depth = np.full(len(held_mask), np.nan)
-    if held_pose_palm is not None:
-        depth[held_mask] = np.asarray(held_pose_palm, float)[held_mask, 2] - PALM_FACE_M
+    depth = np.full(len(held_mask), np.nan) if held_pose_palm is None else object_depth_m(held_mask, held_pose_palm)
     groups = [(g, Parts.of(touch[g].any(0)), Parts.of(press[g].any(0)), bool(pressed_together[np.ix_(g, g)].any()))
               for g in object_groups(held_mask, held_contacts)]
     return Grasp(spread_rad=float(joints[SPREAD][0]), distal_link_rad=distal_link_rad(joints), depth_m=depth,
                  stopped=frozenset(k for k, l in zip(bh.FINGERS, lag) if l >= t.resistance_lag_rad),
                  groups=groups, forces=forces)
+
+
+def object_depth_m(held_mask, held_pose_palm) -> np.ndarray:
+    """(..., objects) each held object's centre below the palm's face (NaN where not held)."""
+    depth = np.asarray(held_pose_palm, float)[..., 2] - PALM_FACE_M
+    return np.where(np.asarray(held_mask, bool), depth, np.nan)
 
 
 def distal_link_rad(joints: np.ndarray) -> np.ndarray:
