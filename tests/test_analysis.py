@@ -344,6 +344,12 @@ def test_reference_sample_spreads_over_kinds_is_seeded_and_never_overwrites(tiny
     assert len(reference.load(out)["grasps"]) == 4
     with pytest.raises(ValueError, match="grasps labelled twice"):
         reference.load(out, out)  # two files may not label one grasp twice
+    other = tmp_path / "more.json"
+    excluded = subprocess.run(cmd[:-1] + [str(other), "--n", "1000", "--exclude", str(out)], capture_output=True, text=True)
+    assert excluded.returncode == 2 and "less those excluded), got 1000" in excluded.stderr and not other.exists()
+    misplaced = subprocess.run([sys.executable, "-m", "mogx.analysis.reference", "agree", str(out), "--split", "tune"],
+                               capture_output=True, text=True)
+    assert misplaced.returncode == 2 and "--split and --exclude are sample's" in misplaced.stderr
 
 
 def test_pictures_leave_out_the_force_arrows_of_contacts_between_hidden_geoms():

@@ -274,20 +274,22 @@ def test_the_reference_set_is_well_formed():
 def test_agreement_counts_exact_labels_and_names_the_confusions():
     from mogx.analysis.reference import agreement
 
-    ref = {"grasps": [{"grasp_id": 1, "split": "held_out", "label": "cup"},
-                      {"grasp_id": 2, "split": "held_out", "label": "funnel & abduction_clip"},
-                      {"grasp_id": 3, "split": "tune", "label": "tracks"}]}
-    result = agreement(ref, {1: "cup", 2: "cup & abduction_clip", 3: "unlabelled"})
+    # grasp 1 of data set "e" is another grasp than grasp 1 of "d" (an id is one grasp within one data set)
+    ref = {"grasps": [{"dataset": "d", "grasp_id": 1, "split": "held_out", "label": "cup"},
+                      {"dataset": "d", "grasp_id": 2, "split": "held_out", "label": "funnel & abduction_clip"},
+                      {"dataset": "e", "grasp_id": 1, "split": "tune", "label": "tracks"}]}
+    rules = {("d", 1): "cup", ("d", 2): "cup & abduction_clip", ("e", 1): "unlabelled"}
+    result = agreement(ref, rules)
     assert result["held_out"]["agree"] == 1 and result["held_out"]["confusions"] == {"funnel -> cup": 1}
     assert result["tune"]["confusions"] == {"tracks -> unlabelled": 1}
     assert "labellers_agree" not in result["held_out"]
     ref["grasps"][0]["second_label"], ref["grasps"][1]["second_label"] = "cup", "cup & abduction_clip"
-    result = agreement(ref, {1: "cup", 2: "cup & abduction_clip", 3: "unlabelled"})["held_out"]
+    result = agreement(ref, rules)["held_out"]
     assert result["labellers_agree"] == 1 and result["second_agrees_with_rules"] == 2
     # three labellers: the consensus is the label two of them gave; three different labels give none
     ref["grasps"][0]["guided_labels"] = [{"label": "funnel"}, {"label": "funnel"}]  # the first said cup
     ref["grasps"][1]["guided_labels"] = [{"label": "cup"}, {"label": "tracks"}]  # funnel & abduction_clip first
-    result = agreement(ref, {1: "cup", 2: "cup & abduction_clip", 3: "unlabelled"})["held_out"]["consensus"]
+    result = agreement(ref, rules)["held_out"]["consensus"]
     assert result["of"] == 2 and result["grasps"] == 1 and result["agree"] == 0
     assert result["confusions"] == {"funnel -> cup": 1}
     assert result["labellers_pairwise"] == {"0-1": 0, "0-2": 0, "1-2": 1}

@@ -41,9 +41,9 @@ def load(*paths) -> dict:
             if reference["datasets"].setdefault(name, source)["dir"] != source["dir"]:
                 raise ValueError(f"{path}: data set {name!r} names another dir than an earlier file's")
         reference["grasps"] += part["grasps"]
-    ids = Counter(g["grasp_id"] for g in reference["grasps"])  # one id, one grasp: sample --exclude keeps it so
-    if max(ids.values(), default=1) > 1:
-        raise ValueError(f"grasps labelled twice: {sorted(k for k, c in ids.items() if c > 1)}")
+    keys = Counter(key(g) for g in reference["grasps"])
+    if max(keys.values(), default=1) > 1:
+        raise ValueError(f"grasps labelled twice (data set, grasp id): {sorted(k for k, c in keys.items() if c > 1)}")
     for g in reference["grasps"]:
         if g["split"] not in SPLITS:
             raise ValueError(f"grasp {g['grasp_id']}: split {g['split']!r}; valid: {', '.join(SPLITS)}")
@@ -58,8 +58,13 @@ def _types(label: str) -> set:
     return {t.removeprefix("multiple ") for t in label.split(" & ")}
 
 
+def key(g: dict) -> tuple[str, int]:
+    """A labelled grasp's key: its data set and grasp id (an id is one grasp only within one data set's settings)."""
+    return g["dataset"], int(g["grasp_id"])
+
+
 def rule_labels(reference: dict, root: Path) -> dict:
-    """grasp id -> the rules' label, from each source data set (paths relative to root)."""
+    """(data set, grasp id) -> the rules' label, from each source data set (paths relative to root)."""
     out = {}
     for name, source in reference["datasets"].items():
         ds = mogx_dataset.open(root / source["dir"])
@@ -67,7 +72,7 @@ def rule_labels(reference: dict, root: Path) -> dict:
         rows = np.flatnonzero(np.isin(ds["grasp_id"], ids))
         records = grasp_records(ds, rows)
         counts = label_all(records)
-        out.update({int(i): label_name(c) for i, c in zip(records["grasp_id"], counts)})
+        out.update({(name, int(i)): label_name(c) for i, c in zip(records["grasp_id"], counts)})
         ds.close()
     return out
 
@@ -100,17 +105,17 @@ def agreement(reference: dict, rules: dict) -> dict:
     result = {}
     for split in SPLITS:
         grasps = [g for g in reference["grasps"] if g["split"] == split]
-        same, confusions = _compare((g["label"], rules[g["grasp_id"]]) for g in grasps)
+        same, confusions = _compare((g["label"], rules[key(g)]) for g in grasps)
         result[split] = dict(grasps=len(grasps), agree=same, share=same / max(len(grasps), 1),
                              confusions=dict(confusions.most_common()))
         second = [g for g in grasps if g.get("second_label")]
         if second:
             result[split]["labellers_agree"] = sum(g["label"] == g["second_label"] for g in second)
-            result[split]["second_agrees_with_rules"] = sum(g["second_label"] == rules[g["grasp_id"]] for g in second)
+            result[split]["second_agrees_with_rules"] = sum(g["second_label"] == rules[key(g)] for g in second)
         guided = [g for g in grasps if len(g.get("guided_labels", [])) == 2]
         if guided:
-            agreed = [g for g in guided if consensus(g)]
-            same, confusions = _compare((consensus(g), rules[g["grasp_id"]]) for g in agreed)
+            agreed = [(label, g) for g in guided if (label := consensus(g))]
+            same, confusions = _compare((label, rules[key(g)]) for label, g in agreed)
             labels = [[g["label"]] + [x["label"] for x in g["guided_labels"]] for g in guided]
             result[split]["consensus"] = dict(
                 grasps=len(agreed), agree=same, share=same / max(len(agreed), 1), confusions=dict(confusions.most_common()),
@@ -131,7 +136,8 @@ def sample(ds, n: int, seed: int, split: str | None = None, exclude=()) -> list[
     kinds = np.char.add(np.char.add(ds["object"][rows], "/"), ds["size"][rows])
     groups = sorted(set(kinds))
     if not 0 < n <= len(rows):
-        raise ValueError(f"--n must be in [1, {len(rows)}] (the data set's successes), got {n}")
+        raise ValueError(f"--n must be in [1, {len(rows)}] (the data set's successes"
+                         + (", less those excluded" if len(exclude) else "") + f"), got {n}")
     counts = np.full(len(groups), n // len(groups))
     counts[rng.choice(len(groups), n % len(groups), replace=False)] += 1
     drawn = []
@@ -208,6 +214,8 @@ def main(argv=None) -> int:
         p.error(f"unknown action {args.action!r}; valid: sample, sheets, agree")
     if args.action in ("sample", "sheets") and not args.out:
         p.error(f"{args.action} needs --out")
+    if args.action != "sample" and (args.split or args.exclude):
+        p.error(f"--split and --exclude are sample's; {args.action} reads the splits written in the files")
     try:
         if args.action == "sample":
             if len(args.labels) != 1:

@@ -125,7 +125,8 @@ KIND_SETTINGS: dict[tuple[str, str], dict] = {
 }
 
 
-def kind_configs(kind: str, size: str, settings: dict = None, n_objects: int = None) -> tuple[GraspConfig, SceneConfig]:
+def kind_configs(kind: str, size: str, settings: dict | None = None, n_objects: int | None = None
+                 ) -> tuple[GraspConfig, SceneConfig]:
     """The configs of one kind and size on today's defaults: its own KIND_SETTINGS, then `settings`."""
     scene = SceneConfig(kind, size) if n_objects is None else SceneConfig(kind, size, n_objects)
     return apply_settings(GraspConfig(), scene, {**KIND_SETTINGS.get((kind, size), {}), **(settings or {})})
