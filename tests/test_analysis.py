@@ -376,3 +376,27 @@ def test_pictures_leave_out_the_force_arrows_of_contacts_between_hidden_geoms():
                 kept.setdefault(frozenset(pair), []).append(bool(geom.size.any()))
     assert kept[frozenset(hidden)] and not any(kept[frozenset(hidden)])  # floor-a: both hidden, emptied
     assert all(kept[frozenset({model.geom("a").id, model.geom("b").id})])  # a-b: b is drawn, kept
+
+
+def test_reference_sheets_draw_each_grasp_with_its_id_only_and_name_a_grasp_not_in_the_data_set(tiny, tmp_path):
+    """The pictures the labels are given from: two grasps a sheet, three views each, captioned with the grasp
+    id and kind only (no rule's label); a grasp id the data set lacks exits 2 naming it."""
+    import matplotlib.image
+
+    from mogx.analysis import reference
+
+    with mogx.dataset.open(tiny) as ds:
+        grasps = reference.sample(ds, 3, seed=0)
+    for g in grasps:
+        g["dataset"] = "tiny"
+    ref = dict(datasets={"tiny": dict(dir=str(tiny), command="python -m mogx.collect")}, grasps=grasps)
+    written = reference.sheets(ref, Path("/"), tmp_path / "sheets", width=120, height=100)
+    assert [p.name for p in written] == ["tiny_00.png", "tiny_01.png"]  # 2 + 1 grasps
+    image = matplotlib.image.imread(written[0])
+    assert image.shape[1] > 3 * 120 and image.std() > 0.05  # three views side by side, not blank
+    path = tmp_path / "labels.json"
+    ref["grasps"][0]["grasp_id"] = 999_999
+    path.write_text(json.dumps(ref))
+    missing = subprocess.run([sys.executable, "-m", "mogx.analysis.reference", "sheets", str(path), "--root", "/",
+                              "--out", str(tmp_path / "more")], capture_output=True, text=True)
+    assert missing.returncode == 2 and "grasp 999999 is not in data set 'tiny'" in missing.stderr

@@ -161,14 +161,18 @@ def sheets(reference: dict, root: Path, out: Path, per_sheet: int = 2, width: in
         ds = mogx_dataset.open(root / source["dir"])
         replayer = Replayer(ds.config)
         grasps = [g for g in reference["grasps"] if g["dataset"] == name]
+        row_of = {int(i): r for r, i in enumerate(ds["grasp_id"])}  # one read of the id column per data set
         for start in range(0, len(grasps), per_sheet):
             images, captions = [], []
             for g in grasps[start: start + per_sheet]:
-                row = int(np.flatnonzero(ds["grasp_id"] == g["grasp_id"])[0])
-                image, _ = replayer.render(ds.read("object", [row])[0], ds.read("size", [row])[0], g["grasp_id"],
+                if int(g["grasp_id"]) not in row_of:
+                    raise ValueError(f"grasp {g['grasp_id']} is not in data set {name!r} ({source['dir']})")
+                row = row_of[int(g["grasp_id"])]
+                kind = ds.read("object", [row])[0]
+                image, _ = replayer.render(kind, ds.read("size", [row])[0], g["grasp_id"],
                                            ds.read("held_mask", [row])[0], width, height)
                 images.append([image])
-                captions.append([f"#{g['grasp_id']} {ds.read('object', [row])[0]}: below | side | front"])
+                captions.append([f"#{g['grasp_id']} {kind}: below | side | front"])
             path = out / f"{name}_{start // per_sheet:02d}.png"
             plots.image_grid(images, [""] * len(images), path, captions, dpi=150)  # near the views' own pixels
             written.append(path)
