@@ -154,6 +154,17 @@ def test_touching_without_force_is_no_clip_or_pinch():
     assert label(pressed) == "finger_finger_clip"
 
 
+
+def test_a_press_is_what_the_labellers_see_as_one_an_arrow_of_a_centimetre():
+    """The labelling guide, which the reference labels follow: "a visible arrow of about 1 cm or more is a press,
+    a dot without an arrow a touch or a rest", the arrows drawn 1 cm a newton. Tips touching two objects at
+    0.7 N (a 7 mm arrow, several objects' weight) leave them resting in the cup; at 2 N they pinch them."""
+    def tips(force_n):
+        return record(0, LARGE_DEG, [{"f1_tip": force_n}, {"f3_tip": force_n}], together=[(0, 1, force_n)],
+                      depth_mm=CURL_MM)
+    assert label(tips(0.7)) == "cup"
+    assert label(tips(2.0)) == "fingertip_fingertip_pinch"
+
 def test_schema_1_records_without_forces_read_touches_as_presses():
     r = GRASPS["finger_finger_clip"][0]
     old = {k: v for k, v in r.items() if k not in ("hand_force_n", "object_force_n")}
@@ -313,15 +324,18 @@ def test_rails_whose_third_finger_curls_under_the_objects_too_are_a_cup_not_trac
     assert label(record(0, LARGE_DEG, across, depth_mm=CURL_MM)) == "cup"
 
 
-def test_fingers_curled_to_one_side_hold_a_cup_not_tracks():
-    """Cup: "All fingers are bending upward to form a space ... resemble a spoon", thumb "No". Past 120 deg of
-    spread no two Barrett fingers face each other: all three curl to one side, and spheres in their curl are a
-    cup however near the palm, even across two side-by-side fingers (tracks need a third finger that faces
-    them, to "block the end of the tracks"). The same spheres near the palm of a hand whose fingers face
-    each other are a funnel."""
+def test_fingers_curled_to_one_side_hold_a_funnel_or_a_cup_by_where_the_objects_lie_never_tracks():
+    """Past 120 deg of spread no two Barrett fingers face each other: all three curl to one side. Funnel: "the
+    fingertips form and control the funnel's opening"; Cup: "All fingers are bending upward to form a space".
+    Spheres near the palm among the curled fingers are a funnel there as at the "Y" (three labellers read
+    these as the funnel's V), the same spheres out on the distal links a cup; and never tracks, even across
+    two side-by-side fingers: tracks need a third finger facing them, to "block the end of the tracks"."""
     spoon = [{"f1_distal": REST_N, "f3_distal": REST_N}, {"f2_distal": REST_N}]
-    assert label(record(175, LARGE_DEG, spoon)) == "cup"
+    assert label(record(175, LARGE_DEG, spoon)) == "funnel"
     assert label(record(60, LARGE_DEG, spoon)) == "funnel"
+    assert label(record(175, LARGE_DEG, spoon, depth_mm=CURL_MM)) == "cup"
+    rails = [{"f1_distal": REST_N, "f2_distal": REST_N}]
+    assert label(record(175, LARGE_DEG, rails, depth_mm=CURL_MM)) == "cup"
 
 
 def test_one_hand_forms_one_shape_a_wrap_touching_the_palm_is_cylindrical_not_also_a_funnel():

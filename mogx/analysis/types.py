@@ -45,8 +45,10 @@ class Thresholds:
     distribution behind each)."""
     # "press", "clip", "pinch": a part presses an object when the normal force exceeds what resting
     # contacts carry. A 32 mm sphere weighs 0.10 N; resting contacts on one part measure below ~0.3 N,
-    # a finger driven against an object by its motor gives 1-30 N (docs/types.md, histogram)
-    press_n: float = 0.5
+    # a finger driven against an object by its motor gives 1-30 N (docs/types.md, histogram). 1 N, the
+    # foot of the driven mode, is also what the labellers count as a press: the labelling guide's arrow
+    # of a centimetre (tests/data/labelling_guide.md, 1 cm a newton); 0.5 N made presses of 5 mm arrows
+    press_n: float = 1.0
     # two fingers close towards each other (an opposable thumb): closing directions at least 120 deg
     # apart, the angle of the Barrett's symmetric three-finger "Y" (spread 60 deg), where every pair opposes
     opposed_from_rad: float = np.deg2rad(120.0)
@@ -274,10 +276,6 @@ def shape_conditions(g: Grasp, t: Thresholds) -> dict[str, list[Condition]]:
     inside = Condition("the objects lie in the funnel's wide end, near the palm", bool(depth < t.funnel_depth_m), where)
     on_floor = Condition("the objects lie out on the fingers' curl, far from the palm", bool(depth >= t.funnel_depth_m),
                          where)
-    # beyond 120 deg of spread no two fingers face each other: all three curl to one side, the human cup's
-    # "no opposable thumb" literally, and the space they form holds the objects however deep
-    in_curl = Condition("the objects lie in the fingers' curl: out on it, or all fingers curl to one side",
-                        on_floor.held or not facing, f"{where}; opposed {facing}")
     palm = Condition("palm contact", g.touch.palm, f"palm touched: {g.touch.palm}")
     # a funnel's wide end is the palm: objects filling it may touch the palm, none is held against it
     palm_free = Condition("finger contact (the palm holds nothing: no press on it)", not g.press.palm,
@@ -313,6 +311,12 @@ def shape_conditions(g: Grasp, t: Thresholds) -> dict[str, list[Condition]]:
     # the table's "partially abducted" is not asked of a cup: every Barrett spread leaves a gap of 25 mm or
     # more between neighbouring fingers, and its full spread is where the fingers stand on one side, the
     # cup's "no opposable thumb" (docs/types.md).
+    # Nor are the table's opposable thumb and partial abduction asked of a funnel: past 120 deg of spread no
+    # two Barrett fingers close towards each other, and past 150 deg they are fully abducted, yet there the
+    # three labellers read objects near the palm as a funnel (the curled fingers converge to their tips
+    # in the side and front views, the guide's V) and objects out on the curl as a cup, as at every other
+    # spread: past 120 deg the five session-11 sets hold 6 funnels and 8 cups by consensus, and the
+    # depth parts 10 of the 14 as the labellers do, "a cup however deep" (session 11's reading) 8 (docs/types.md).
     # The table's "small" flexion is not asked of funnels and tracks: a Barrett funnel's fingers converge
     # with their proximal links past 115 deg, their distal links at 190-220 deg, bent further than any
     # cup's, and a Barrett's tracks are two side-by-side fingers curled into rails under the objects (every
@@ -320,8 +324,8 @@ def shape_conditions(g: Grasp, t: Thresholds) -> dict[str, list[Condition]]:
     # or tracks by eye, and the rails tell tracks from a cup (docs/types.md)
     return {
         "cylindrical": [adducted, resistance, palm, all_fingers],
-        "funnel": [thumb, partial, palm_free, inside, resting],
-        "cup": [no_thumb, large, no_palm, carried, in_curl, off_track],
+        "funnel": [palm_free, inside, resting],
+        "cup": [no_thumb, large, no_palm, carried, on_floor, off_track],
         "tracks": [thumb, partial, no_palm, on_rails, blocked, on_floor],
         "inverse_basket": [thumb, partial, small, palm, all_fingers, squeezed, volume],
         "max": [thumb, full, small, palm, all_fingers],
