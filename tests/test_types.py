@@ -306,6 +306,25 @@ def test_agreement_counts_exact_labels_and_names_the_confusions():
     assert result["labellers_pairwise"] == {"0-1": 0, "0-2": 0, "1-2": 1}
 
 
+def test_agree_measures_other_thresholds_and_refuses_unknown_ones(tmp_path):
+    """`agree --threshold NAME=VALUE` relabels with another threshold (here a press threshold above the
+    squeeze, so the pinch becomes the cup it rests in); a name or value it cannot read exits 2 naming the
+    valid names."""
+    import subprocess
+    import sys
+    from mogx.analysis.reference import thresholds
+
+    assert thresholds(["press_n=5", "basket_min_objects=4"]) == Thresholds(press_n=5.0, basket_min_objects=4)
+    tips = record(0, LARGE_DEG, [{"f1_tip": PRESS_N}, {"f3_tip": PRESS_N}], together=[(0, 1, PRESS_N)],
+                  depth_mm=CURL_MM)
+    assert label(tips) == "fingertip_fingertip_pinch"
+    assert label_name(label_grasp(**tips, t=thresholds([f"press_n={2 * PRESS_N}"]))) == "cup"
+    for bad, named in (("press=1", "press_n, opposed_from_rad"), ("press_n=much", "not a number")):
+        run = subprocess.run([sys.executable, "-m", "mogx.analysis.reference", "agree", "x.json", "--threshold", bad],
+                             capture_output=True, text=True, cwd=tmp_path)
+        assert run.returncode == 2 and named in run.stderr, run.stderr
+
+
 def test_a_cup_needs_all_fingers_bending_upward_not_only_the_one_holding_the_objects():
     """Cup: "All fingers are bending upward to form a space to hold the objects". Objects resting out on F3's
     curl while F1 and F2 curl as far beside it are a cup, though F3 itself stops short of the other two; the

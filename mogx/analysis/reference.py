@@ -18,6 +18,7 @@ grasp id only: no rule's label); `agree` prints exact agreement per split and th
 """
 
 import argparse
+import dataclasses
 import json
 import sys
 from collections import Counter
@@ -27,7 +28,7 @@ import numpy as np
 
 from mogx import dataset as mogx_dataset
 from mogx.analysis.features import grasp_records
-from mogx.analysis.types import TYPES, UNLABELLED, label_all, label_name
+from mogx.analysis.types import TYPES, UNLABELLED, Thresholds, label_all, label_name
 
 SPLITS = ("tune", "held_out")
 
@@ -63,15 +64,16 @@ def key(g: dict) -> tuple[str, int]:
     return g["dataset"], int(g["grasp_id"])
 
 
-def rule_labels(reference: dict, root: Path) -> dict:
-    """(data set, grasp id) -> the rules' label, from each source data set (paths relative to root)."""
+def rule_labels(reference: dict, root: Path, t: Thresholds = Thresholds()) -> dict:
+    """(data set, grasp id) -> the rules' label under thresholds `t`, from each source data set (paths
+    relative to root)."""
     out = {}
     for name, source in reference["datasets"].items():
         ds = mogx_dataset.open(root / source["dir"])
         ids = [g["grasp_id"] for g in reference["grasps"] if g["dataset"] == name]
         rows = np.flatnonzero(np.isin(ds["grasp_id"], ids))
         records = grasp_records(ds, rows)
-        counts = label_all(records)
+        counts = label_all(records, t)
         out.update({(name, int(i)): label_name(c) for i, c in zip(records["grasp_id"], counts)})
         ds.close()
     return out
@@ -122,6 +124,21 @@ def agreement(reference: dict, rules: dict) -> dict:
                 labellers_pairwise={f"{a}-{b}": sum(ls[a] == ls[b] for ls in labels) for a, b in ((0, 1), (0, 2), (1, 2))},
                 of=len(guided))
     return result
+
+
+def thresholds(settings) -> Thresholds:
+    """Thresholds with NAME=VALUE settings (SI units: N, m, rad; an integer count) on top of the defaults."""
+    fields = {f.name: f.type for f in dataclasses.fields(Thresholds)}
+    changes = {}
+    for setting in settings:
+        name, eq, value = setting.partition("=")
+        if not eq or name not in fields:
+            raise ValueError(f"--threshold {setting!r}: NAME=VALUE with NAME one of {', '.join(fields)}")
+        try:
+            changes[name] = (int if fields[name] in (int, "int") else float)(value)
+        except ValueError:
+            raise ValueError(f"--threshold {setting!r}: {value!r} is not a number") from None
+    return dataclasses.replace(Thresholds(), **changes)
 
 
 def sample(ds, n: int, seed: int, split: str | None = None, exclude=()) -> list[dict]:
@@ -211,6 +228,9 @@ def main(argv=None) -> int:
     p.add_argument("--split", help=f"sample: put every drawn grasp in this split ({', '.join(SPLITS)})")
     p.add_argument("--exclude", action="append", default=[],
                    help="sample: leave out the grasps of this reference set's file (repeatable)")
+    p.add_argument("--threshold", action="append", default=[], metavar="NAME=VALUE",
+                   help="agree: a rule threshold other than today's (mogx.analysis.types.Thresholds; SI units, "
+                        "radians), to measure the rules' sensitivity (repeatable)")
     p.add_argument("--root", default=".", help="where the source data sets' dirs are (default .)")
     p.add_argument("--out", help="sheets: the directory to write; sample: the JSON file to write")
     args = p.parse_args(argv)
@@ -220,7 +240,10 @@ def main(argv=None) -> int:
         p.error(f"{args.action} needs --out")
     if args.action != "sample" and (args.split or args.exclude):
         p.error(f"--split and --exclude are sample's; {args.action} reads the splits written in the files")
+    if args.action != "agree" and args.threshold:
+        p.error("--threshold is agree's")
     try:
+        t = thresholds(args.threshold)  # before any file is read: a bad setting is named first
         if args.action == "sample":
             if len(args.labels) != 1:
                 raise ValueError(f"sample draws from one data set's DIR, got {len(args.labels)}: {args.labels}")
@@ -232,7 +255,7 @@ def main(argv=None) -> int:
             for path in sheets(reference, root, Path(args.out)):
                 print(path)
             return 0
-        result = agreement(reference, rule_labels(reference, root))
+        result = agreement(reference, rule_labels(reference, root, t))
     except (FileNotFoundError, FileExistsError, ValueError) as error:
         p.error(str(error))
     print(json.dumps(result, indent=1))
