@@ -273,12 +273,15 @@ def test_the_reference_set_is_well_formed():
     from mogx.analysis import reference
 
     data = Path(__file__).parent / "data"
-    ref = reference.load(*(data / f"reference_labels{s}.json" for s in ("", "_s11", "_s11b", "_s11c", "_s11d")))
+    sets = ("", "_s11", "_s11b", "_s11c", "_s11d", "_s12", "_s12b", "_s12c", "_s12d")
+    ref = reference.load(*(data / f"reference_labels{s}.json" for s in sets))
     grasps = ref["grasps"]
-    assert len(grasps) == 180 and len({g["grasp_id"] for g in grasps}) == 180
-    held_out = reference.load(data / "reference_labels_s11c.json", data / "reference_labels_s11d.json")["grasps"]
+    # no grasp id twice: each set was drawn leaving out the ids of the sets before it
+    assert len(grasps) == 300 and len({g["grasp_id"] for g in grasps}) == 300
+    held_out = reference.load(*(data / f"reference_labels{s}.json" for s in sets[5:]))["grasps"]
     assert {g["grasp_id"] for g in grasps if g["split"] == "held_out"} == {g["grasp_id"] for g in held_out}
     assert all(g["label"] and g["note"] and g["dataset"] in ref["datasets"] for g in grasps)
+    assert all(len(g["guided_labels"]) == 2 for g in grasps)  # three labellers on every set
     assert all(source["command"].startswith("python -m mogx.collect") for source in ref["datasets"].values())
 
 
