@@ -11,7 +11,8 @@ import pytest
 from mogx.models import barrett_constants as bh
 from mogx.models.barrett import hand_spec
 from mogx.models.objects import OBJECT_KINDS, Part, add_object, object_model, sizes_of
-from mogx.models.scene import SceneConfig, BinConfig, compile_scene, objects_in_bin, settle, object_qpos_slice
+from mogx.models.scene import (SMOOTH_PLASTIC_FRICTION, SceneConfig, BinConfig, compile_scene, objects_in_bin, settle,
+                               object_qpos_slice)
 
 
 # --- an independent forward kinematics from the Barrett D-H table (Craig's convention)
@@ -180,6 +181,31 @@ def test_a_peanut_rests_on_the_bin_slope_where_a_smooth_capsule_rolls(shape, slo
     assert (speed_m_s < 0.01) if rests else (speed_m_s > 0.5), speed_m_s  # soft contacts creep a few mm/s
 
 
+@pytest.mark.parametrize("slope_deg,bin_friction", [(18.0, SMOOTH_PLASTIC_FRICTION), (25.0, SMOOTH_PLASTIC_FRICTION),
+                                                    (25.0, 1.0)])
+def test_a_coin_slides_down_the_bin_floor_only_where_coulomb_says(slope_deg, bin_friction):
+    """A coin laid flat on the bin's sloped floor slides where tan(slope) exceeds the pair's friction, which
+    MuJoCo takes as the larger of the two geoms': the coin's 0.4 against a smooth plastic bin (tan 18 deg = 0.32
+    holds it, tan 25 deg = 0.47 does not), and 1.0 against a bin of MuJoCo's default friction, which holds it
+    on either slope."""
+    config = SceneConfig(kind="coin", size="real", n_objects=1,
+                         bin=BinConfig(inner_m=0.20, flat_m=0.06, slope_deg=slope_deg, friction=bin_friction))
+    model = compile_scene(config)
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, 0)
+    slope, b = np.deg2rad(slope_deg), config.bin_config
+    run_m = (b.inner_m - b.flat_m) / 4  # halfway up the +x plate, whose face rises along x
+    coin = object_qpos_slice(model)
+    data.qpos[coin][:3] = [b.flat_m / 2 + run_m, 0.0, run_m * np.tan(slope) + 0.00175 / 2 / np.cos(slope) + 1e-4]
+    data.qpos[coin][3:] = [np.cos(-slope / 2), 0.0, np.sin(-slope / 2), 0.0]  # flat on the face, tilted about y
+    start_x = data.qpos[coin][0]
+    for _ in range(250):  # 1 s
+        mujoco.mj_step(model, data)
+    slid_m = start_x - data.qpos[coin][0]
+    mu = max(object_model("coin", "real").friction, bin_friction)
+    assert (slid_m > 0.02) if np.tan(slope) > mu else (abs(slid_m) < 0.002), slid_m
+
+
 @pytest.mark.parametrize("kind,size", [(k, s) for k in OBJECT_KINDS for s in sizes_of(k)])
 def test_pile_settles_inside_the_bin(kind, size):
     config = SceneConfig(kind=kind, size=size, n_objects=40)
@@ -222,7 +248,7 @@ def test_bad_bin_dimension(field):
 
 
 @pytest.mark.parametrize("kwargs,field", [(dict(slope_deg=60), "slope_deg"), (dict(flat_m=0.5), "flat_m"),
-                                          (dict(wall_height_m=0.03), "wall_height_m")])
+                                          (dict(wall_height_m=0.03), "wall_height_m"), (dict(friction=-0.1), "friction")])
 def test_bad_bin_shape(kwargs, field):
     with pytest.raises(ValueError, match=field):
         BinConfig(**kwargs)

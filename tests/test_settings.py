@@ -182,5 +182,7 @@ def test_a_kinds_own_settings_reach_its_streams_a_set_overrides_them_and_a_run_r
     old = json.loads(json.dumps(config))  # a data set of before the tables: no kind settings, its own bin
     del old["kind_settings"]
     old["scenes"]["cone_large"]["bin"]["inner_m"] = 0.30
+    del old["scenes"]["cone_large"]["bin"]["friction"]  # recorded before the bin had one: MuJoCo's default
     grasp, scene = stream_configs(old, "cone", "large")
     assert grasp.spread_range_rad == GraspConfig().spread_range_rad and scene.bin_config.inner_m == 0.30
+    assert scene.bin_config.friction == 1.0

@@ -25,6 +25,7 @@ CONES = {"pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL, "elliptic": mujoco.mjtCon
 CONDIMS = (None, 1, 3, 4, 6)  # of object_condim, hand_condim and bin_condim; None: the kind's own
 OBJECT_COLLISION = dict(contype=OBJECT_BIT, conaffinity=OBJECT_BIT | HAND_BIT | BIN_BIT)
 BIN_COLLISION = dict(contype=BIN_BIT, conaffinity=OBJECT_BIT | HAND_BIT)
+MUJOCO_SPIN_ROLL_FRICTION = (0.005, 0.0001)  # MuJoCo's default torsional and rolling friction of a geom
 PARK_HEIGHT_M = 0.40  # wrist height that keeps the open hand clear of any pile
 SETTLE_MAX_S = 2.0
 # physics step of every scene and grasp (GraspConfig.timestep_s sets a grasp's): 4 ms, with the
@@ -46,6 +47,12 @@ class BinConfig:
     wall_thickness_m: float = 0.01
     flat_m: float = 0.10  # side of the flat centre of the floor
     slope_deg: float = 18.0  # incline of the floor from the flat centre to the walls
+    # Sliding friction of the bin's floor and walls. MuJoCo takes the larger of a contact's two coefficients,
+    # so at MuJoCo's default, 1.0, every object meets 1.0 on the bin whatever its own (mogx/models/objects.py),
+    # and at SMOOTH_PLASTIC_FRICTION each meets its own. Kept at 1.0: the smooth bin moved the 22 basic kinds
+    # and sizes by -18 to +10 points of success over 96 grasps each and put one under 10 % (docs/rollout.md,
+    # "The bin's friction"); the coins get a smooth bowl of their own (KIND_BINS)
+    friction: float = 1.0
 
     def __post_init__(self):
         for name in ("inner_m", "wall_height_m", "wall_thickness_m", "flat_m"):
@@ -54,6 +61,8 @@ class BinConfig:
                 raise ValueError(f"BinConfig.{name} must be a positive length in metres, got {value!r}")
         if not self.flat_m <= self.inner_m:
             raise ValueError(f"BinConfig.flat_m must be at most inner_m ({self.inner_m}), got {self.flat_m!r}")
+        if not (np.isfinite(self.friction) and 0 <= self.friction <= 3):
+            raise ValueError(f"BinConfig.friction must be in [0, 3], got {self.friction!r}")
         if not (np.isfinite(self.slope_deg) and 0 <= self.slope_deg <= 45):
             raise ValueError(f"BinConfig.slope_deg must be in [0, 45] deg, got {self.slope_deg!r}")
         if self.rim_above_slope_m <= 0.01:
@@ -65,6 +74,9 @@ class BinConfig:
         return self.wall_height_m - (self.inner_m - self.flat_m) / 2 * np.tan(np.deg2rad(self.slope_deg))
 
 
+# GraspIt!'s plastic on metal and on glass (src/material.cpp, from the CRC handbook), the lowest of its
+# plastic pairs: a smooth plastic bin, against which each object meets its own friction
+SMOOTH_PLASTIC_FRICTION = 0.2
 # The bin of each size. 50 small objects (25 mm) in the 0.32 m bin pile only 5 cm deep, half
 # the claw's 10 cm, so the claw stands on the bin floor with its palm above the pile; a bin
 # scaled with them (0.26 m: 0.81 of 0.32 m, as 25 mm is 0.78 of 32 mm) piles them about as deep
@@ -93,6 +105,12 @@ KIND_BINS = {
     # (rollout.settings.KIND_SETTINGS), 30.2 % of 96 in this bowl, where the
     # claw touches the walls at the end of 25-62 of 69-87 ticks in grasps 0-5 (session 11, docs/rollout.md)
     ("peanut", "real"): BOWL_BIN,
+    # 50 coins (1.75 mm thick) lie one layer deep in any bin whose floor holds them. In a smooth plastic bowl
+    # whose floor slopes at 25 deg (tan 25 deg = 0.47, above the coin's own friction of 0.4) they slide to its
+    # centre and heap up: 15.6 % of 96 grasps with the scoop and push (rollout.settings.KIND_SETTINGS); 6.2 % at
+    # 18 deg, 5.2 % at 30 deg, and at MuJoCo's default 1.0, which holds them where they fall, 2.1 % at 18 deg
+    # and 7.3 % at 25 deg (sweep_s12_coin_bowl, docs/rollout.md)
+    ("coin", "real"): dataclasses.replace(BOWL_BIN, slope_deg=25.0, friction=SMOOTH_PLASTIC_FRICTION),
 }
 
 
@@ -201,7 +219,7 @@ def object_body_names(n_objects: int) -> list[str]:
 
 
 def _add_bin(spec: mujoco.MjSpec, b: BinConfig, condim: int) -> None:
-    collision = dict(BIN_COLLISION, condim=condim)
+    collision = dict(BIN_COLLISION, condim=condim, friction=[b.friction, *MUJOCO_SPIN_ROLL_FRICTION])
     spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[1, 1, 0.05],
                             rgba=(0.8, 0.8, 0.8, 1), **collision)
     h, t, w = b.wall_height_m / 2, b.wall_thickness_m / 2, b.inner_m / 2

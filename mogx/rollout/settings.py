@@ -122,6 +122,8 @@ KIND_SETTINGS: dict[tuple[str, str], dict] = {
     # peanuts, in their bowl-sized bin (KIND_BINS): the small pointed kinds' scoop and push, 30.2 % of 96
     # grasps; 10.4 % of 48 with the arm's default 20 N push (docs/rollout.md, session 11)
     ("peanut", "real"): {"spread_range_rad": NARROW_SPREAD_RAD, "wrist_push_n": FINGERTIP_RATED_PUSH_N},
+    # coins, heaped in their steep bowl (KIND_BINS): the same scoop and push (docs/rollout.md, session 12)
+    ("coin", "real"): {"spread_range_rad": NARROW_SPREAD_RAD, "wrist_push_n": FINGERTIP_RATED_PUSH_N},
 }
 
 
