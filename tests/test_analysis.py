@@ -393,10 +393,14 @@ def test_reference_sheets_draw_each_grasp_with_its_id_only_and_name_a_grasp_not_
     written = reference.sheets(ref, Path("/"), tmp_path / "sheets", width=120, height=100)
     assert [p.name for p in written] == ["tiny_00.png", "tiny_01.png"]  # 2 + 1 grasps
     image = matplotlib.image.imread(written[0])
-    assert image.shape[1] > 3 * 120 and image.std() > 0.05  # three views side by side, not blank
+    # three views side by side at their own pixels (none resampled: arrows are read off them), not blank
+    assert image.shape[1] == 3 * 120 and 2 * 100 < image.shape[0] < 2 * 100 + 2 * 40 and image.std() > 0.05
     path = tmp_path / "labels.json"
     ref["grasps"][0]["grasp_id"] = 999_999
     path.write_text(json.dumps(ref))
     missing = subprocess.run([sys.executable, "-m", "mogx.analysis.reference", "sheets", str(path), "--root", "/",
                               "--out", str(tmp_path / "more")], capture_output=True, text=True)
     assert missing.returncode == 2 and "grasp 999999 is not in data set 'tiny'" in missing.stderr
+    tiny_views = subprocess.run([sys.executable, "-m", "mogx.analysis.reference", "sheets", str(path), "--out",
+                                 str(tmp_path / "more"), "--view-px", "10x10"], capture_output=True, text=True)
+    assert tiny_views.returncode == 2 and "--view-px '10x10'" in tiny_views.stderr

@@ -129,6 +129,25 @@ def taxonomy_tree(type_counts: dict, mean_held: dict, path: Path) -> Path:
     return _save(fig, path)
 
 
+def image_sheet(images: list[np.ndarray], captions: list[str], path: Path, caption_px: int = 28, dpi: int = 100) -> Path:
+    """Images stacked top to bottom at their own pixels (none resampled), each under its caption: a sheet
+    to read small things off, such as force arrows a centimetre long."""
+    width = max(im.shape[1] for im in images)
+    heights = [caption_px + im.shape[0] for im in images]
+    fig = plt.figure(figsize=(width / dpi, sum(heights) / dpi), dpi=dpi)
+    top = sum(heights)
+    for image, caption, height in zip(images, captions, heights):
+        top -= height
+        h, w = image.shape[:2]
+        ax = fig.add_axes((0, top / sum(heights), w / width, h / sum(heights)))
+        ax.imshow(image, interpolation="nearest")
+        ax.axis("off")
+        fig.text(0.5, (top + h + caption_px / 2) / sum(heights), caption, ha="center", va="center", fontsize=11)
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
+
+
 def image_grid(images: list[list[np.ndarray]], row_titles: list[str], path: Path, captions=None, dpi: int = 90) -> Path:
     """Rows of rendered grasps (empty rows say so)."""
     cols = max(1, max(len(r) for r in images))

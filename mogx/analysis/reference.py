@@ -188,10 +188,10 @@ def sheets(reference: dict, root: Path, out: Path, per_sheet: int = 2, width: in
                 kind = ds.read("object", [row])[0]
                 image, _ = replayer.render(kind, ds.read("size", [row])[0], g["grasp_id"],
                                            ds.read("held_mask", [row])[0], width, height)
-                images.append([image])
-                captions.append([f"#{g['grasp_id']} {kind}: below | side | front"])
+                images.append(image)
+                captions.append(f"#{g['grasp_id']} {kind}: below | side | front")
             path = out / f"{name}_{start // per_sheet:02d}.png"
-            plots.image_grid(images, [""] * len(images), path, captions, dpi=150)  # near the views' own pixels
+            plots.image_sheet(images, captions, path)  # at the views' own pixels: the arrows are read off them
             written.append(path)
         ds.close()
     return written
@@ -231,6 +231,8 @@ def main(argv=None) -> int:
     p.add_argument("--threshold", action="append", default=[], metavar="NAME=VALUE",
                    help="agree: a rule threshold other than today's (mogx.analysis.types.Thresholds; SI units, "
                         "radians), to measure the rules' sensitivity (repeatable)")
+    p.add_argument("--view-px", default="420x380", metavar="WxH",
+                   help="sheets: each view's size in pixels (default 420x380; larger shows arrows and parts better)")
     p.add_argument("--root", default=".", help="where the source data sets' dirs are (default .)")
     p.add_argument("--out", help="sheets: the directory to write; sample: the JSON file to write")
     args = p.parse_args(argv)
@@ -242,6 +244,9 @@ def main(argv=None) -> int:
         p.error(f"--split and --exclude are sample's; {args.action} reads the splits written in the files")
     if args.action != "agree" and args.threshold:
         p.error("--threshold is agree's")
+    width, x, height = args.view_px.partition("x")
+    if not (x and width.isdigit() and height.isdigit() and 64 <= int(width) <= 2000 and 64 <= int(height) <= 2000):
+        p.error(f"--view-px {args.view_px!r}: WxH, each 64-2000 pixels (for example 640x580)")
     try:
         t = thresholds(args.threshold)  # before any file is read: a bad setting is named first
         if args.action == "sample":
@@ -252,7 +257,7 @@ def main(argv=None) -> int:
         reference = load(*args.labels)
         root = Path(args.root)
         if args.action == "sheets":
-            for path in sheets(reference, root, Path(args.out)):
+            for path in sheets(reference, root, Path(args.out), width=int(width), height=int(height)):
                 print(path)
             return 0
         result = agreement(reference, rule_labels(reference, root, t))
