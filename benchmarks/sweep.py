@@ -17,11 +17,11 @@ import time
 import numpy as np
 
 from _common import positive_int, result_name, save
+from mogx.dataset import held_histogram
 from mogx.models.objects import check_size
 from mogx.rollout.engine import GraspEngine
 from mogx.rollout.settings import kind_configs, parse_settings
 
-HELD_BINS = 7  # held 0..5, then 6 or more
 
 
 def kinds_arg(text: str) -> list[tuple[str, str]]:
@@ -45,9 +45,8 @@ def run_row(kind: str, size: str, settings: dict, grasps: int, batch: int) -> di
     start = time.perf_counter()
     rows = engine.run(np.arange(grasps))
     seconds = time.perf_counter() - start
-    held = np.minimum(rows["held_count"], HELD_BINS - 1)
     return dict(success_rate=float(rows["success"].mean()), successes=int(rows["success"].sum()),
-                held_hist=np.bincount(held, minlength=HELD_BINS).tolist(), max_held=int(rows["held_count"].max()),
+                held_hist=held_histogram(rows["held_count"]), max_held=int(rows["held_count"].max()),
                 diverged=int(rows["diverged"].sum()), thrown_out=int(rows["thrown_count"].sum()),
                 grasps_per_s=grasps / seconds)
 

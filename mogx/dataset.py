@@ -134,6 +134,11 @@ def open(path) -> Dataset:  # noqa: A001  (mirrors h5py.File / builtins.open)
 HELD_BINS = 7  # held counts 0, 1, ..., 5 and 6 or more
 
 
+def held_histogram(held_count) -> list[int]:
+    """How many grasps held 0, 1, ..., 5 and 6 or more objects (HELD_BINS bins)."""
+    return np.bincount(np.minimum(held_count, HELD_BINS - 1), minlength=HELD_BINS).tolist()
+
+
 def summary(ds: Dataset) -> list[dict]:
     """Per kind and size, in the run's stream order: attempts, successes, diverged and thrown-out
     grasps, and the held-count histogram (HELD_BINS bins, the last 6 or more)."""
@@ -148,7 +153,7 @@ def summary(ds: Dataset) -> list[dict]:
         if mine.any():
             rows.append(dict(kind=kind, size=size, attempts=int(mine.sum()), successes=int(success[mine].sum()),
                              diverged=int(diverged[mine].sum()), thrown=int((thrown[mine] > 0).sum()),
-                             held_hist=np.bincount(np.minimum(held[mine], HELD_BINS - 1), minlength=HELD_BINS).tolist()))
+                             held_hist=held_histogram(held[mine])))
     return rows
 
 

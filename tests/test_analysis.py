@@ -404,3 +404,6 @@ def test_reference_sheets_draw_each_grasp_with_its_id_only_and_name_a_grasp_not_
     tiny_views = subprocess.run([sys.executable, "-m", "mogx.analysis.reference", "sheets", str(path), "--out",
                                  str(tmp_path / "more"), "--view-px", "10x10"], capture_output=True, text=True)
     assert tiny_views.returncode == 2 and "--view-px '10x10'" in tiny_views.stderr
+    not_sheets = subprocess.run([sys.executable, "-m", "mogx.analysis.reference", "agree", str(path), "--view-px",
+                                 "640x580"], capture_output=True, text=True)
+    assert not_sheets.returncode == 2 and "--view-px is sheets'" in not_sheets.stderr

@@ -322,7 +322,8 @@ def test_agree_measures_other_thresholds_and_refuses_unknown_ones(tmp_path):
                   depth_mm=CURL_MM)
     assert label(tips) == "fingertip_fingertip_pinch"
     assert label_name(label_grasp(**tips, t=thresholds([f"press_n={2 * PRESS_N}"]))) == "cup"
-    for bad, named in (("press=1", "press_n, opposed_from_rad"), ("press_n=much", "not a number")):
+    for bad, named in (("press=1", "press_n, opposed_from_rad"), ("press_n=much", "not a number"),
+                       ("press_n=-1", "0 or more"), ("funnel_depth_m=nan", "0 or more")):
         run = subprocess.run([sys.executable, "-m", "mogx.analysis.reference", "agree", "x.json", "--threshold", bad],
                              capture_output=True, text=True, cwd=tmp_path)
         assert run.returncode == 2 and named in run.stderr, run.stderr

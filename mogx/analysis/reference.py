@@ -138,6 +138,8 @@ def thresholds(settings) -> Thresholds:
             changes[name] = (int if fields[name] in (int, "int") else float)(value)
         except ValueError:
             raise ValueError(f"--threshold {setting!r}: {value!r} is not a number") from None
+        if not (np.isfinite(changes[name]) and changes[name] >= 0):
+            raise ValueError(f"--threshold {setting!r}: must be a finite number, 0 or more")
     return dataclasses.replace(Thresholds(), **changes)
 
 
@@ -231,7 +233,7 @@ def main(argv=None) -> int:
     p.add_argument("--threshold", action="append", default=[], metavar="NAME=VALUE",
                    help="agree: a rule threshold other than today's (mogx.analysis.types.Thresholds; SI units, "
                         "radians), to measure the rules' sensitivity (repeatable)")
-    p.add_argument("--view-px", default="420x380", metavar="WxH",
+    p.add_argument("--view-px", metavar="WxH",
                    help="sheets: each view's size in pixels (default 420x380; larger shows arrows and parts better)")
     p.add_argument("--root", default=".", help="where the source data sets' dirs are (default .)")
     p.add_argument("--out", help="sheets: the directory to write; sample: the JSON file to write")
@@ -244,7 +246,9 @@ def main(argv=None) -> int:
         p.error(f"--split and --exclude are sample's; {args.action} reads the splits written in the files")
     if args.action != "agree" and args.threshold:
         p.error("--threshold is agree's")
-    width, x, height = args.view_px.partition("x")
+    if args.action != "sheets" and args.view_px:
+        p.error("--view-px is sheets'")
+    width, x, height = (args.view_px or "420x380").partition("x")
     if not (x and width.isdigit() and height.isdigit() and 64 <= int(width) <= 2000 and 64 <= int(height) <= 2000):
         p.error(f"--view-px {args.view_px!r}: WxH, each 64-2000 pixels (for example 640x580)")
     try:
