@@ -2,6 +2,8 @@
 
 import argparse
 import json
+import shlex
+import sys
 from pathlib import Path
 
 import mujoco
@@ -17,6 +19,11 @@ def add_scene_args(parser, n_objects: int = SceneConfig.n_objects) -> None:
     parser.add_argument("--kind", default="sphere")
     parser.add_argument("--size", default="large")
     parser.add_argument("--n-objects", type=int, default=n_objects)
+
+
+def command_line(script: str) -> str:
+    """How this run was started, quoted so that it runs again as given (a --variant's spaces kept)."""
+    return shlex.join(["python", script] + sys.argv[1:])
 
 
 def positive_int(text: str) -> int:

@@ -19,13 +19,12 @@ difference at the 5 % level. Writes benchmarks/results/NAME.json with the comman
 """
 
 import argparse
-import sys
 import time
 
 import numpy as np
 from scipy import stats
 
-from _common import positive_int, result_name, save
+from _common import command_line, positive_int, result_name, save
 from mogx.analysis.types import label_all, primary_type
 from mogx.rollout.engine import GraspEngine
 from mogx.rollout.settings import kind_configs, parse_settings
@@ -139,7 +138,7 @@ def main():
                   f"{a['diverged']} / {b['diverged']} | {a['thrown_out']} / {b['thrown_out']} | {p['success']:.3f} | "
                   f"{p['held_count']:.3f} | {p['primary_type']:.3f} |", flush=True)
             print(f"    primary types A {a['primary_types']}\n    primary types B {b['primary_types']}")
-        save(args.name, dict(command=" ".join(["python", "benchmarks/fidelity.py"] + sys.argv[1:]), a=settings_a,
+        save(args.name, dict(command=command_line("benchmarks/fidelity.py"), a=settings_a,
                              b=settings_bs, grasps=args.grasps, rows=results), show=False)
     for text_b, settings_b in zip(args.b, settings_bs):
         mine = [r for r in results if r["b_settings"] == settings_b]

@@ -11,12 +11,11 @@ benchmarks/results/NAME.json (default profile_step) with the command line.
 """
 
 import argparse
-import sys
 
 import mujoco
 import numpy as np
 
-from _common import add_scene_args, positive_int, result_name, save, step_grasp
+from _common import command_line, add_scene_args, positive_int, result_name, save, step_grasp
 from mogx.rollout.engine import GraspEngine
 from mogx.rollout.settings import kind_configs, parse_settings
 
@@ -56,7 +55,7 @@ def main():
           f"{contacts / steps:.0f} contacts, {rows / steps:.0f} constraint rows, {iterations / steps:.1f} solver iterations")
     for stage, entry in stages.items():
         print(f"    {stage:16s} {entry['us_per_step']:8.1f} us  {entry['share']:6.1%}")
-    save(args.name, dict(command=" ".join(["python", "benchmarks/profile_step.py"] + sys.argv[1:]), kind=args.kind,
+    save(args.name, dict(command=command_line("benchmarks/profile_step.py"), kind=args.kind,
                          size=args.size, n_objects=scene.n_objects, grasps=args.grasps, steps=steps,
                          us_per_step=step_us, contacts_per_step=contacts / steps, rows_per_step=rows / steps,
                          solver_iterations_per_step=iterations / steps, stages=stages), show=False)

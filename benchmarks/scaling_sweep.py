@@ -13,7 +13,6 @@ benchmarks/results/NAME.json and NAME.png.
 import argparse
 import json
 import os
-import sys
 import textwrap
 import time
 from pathlib import Path
@@ -24,7 +23,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from _common import RESULTS, add_scene_args, positive_int, positive_ints, result_name, save  # noqa: E402
+from _common import command_line, RESULTS, add_scene_args, positive_int, positive_ints, result_name, save  # noqa: E402
 from mogx.rollout.engine import GraspEngine  # noqa: E402
 from mogx.rollout.settings import kind_configs, parse_settings  # noqa: E402
 
@@ -93,7 +92,7 @@ def main():
     except ValueError as error:
         parser.error(str(error))
     batch_objects = args.n_objects
-    result = {"command": " ".join(["python", "benchmarks/scaling_sweep.py"] + sys.argv[1:]),
+    result = {"command": command_line("benchmarks/scaling_sweep.py"),
               "machine": f"{os.cpu_count()} CPU threads", "kind": args.kind, "size": args.size,
               "batch_for_objects": args.batch_for_objects, "batch_objects": batch_objects,
               "settings": {label: {"settings": settings, "objects": [], "batches": []}

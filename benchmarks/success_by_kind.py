@@ -8,9 +8,8 @@ and size, and writes benchmarks/results/NAME.json (default success_by_kind) as i
 """
 
 import argparse
-import sys
 
-from _common import positive_int, result_name, save
+from _common import command_line, positive_int, result_name, save
 from mogx.models.objects import OBJECT_KINDS, check_kind, sizes_of
 from mogx.rollout.settings import kind_configs, parse_settings
 from sweep import run_row
@@ -45,7 +44,7 @@ def main():
             table[f"{kind}/{size}"] = entry
             print(f"| {kind} | {size} | {entry['success_rate']:.1%} | {'/'.join(map(str, entry['held_hist']))} | "
                   f"{entry['diverged']} | {entry['thrown_out']} | {entry['grasps_per_s']:.2f} |", flush=True)
-            save(args.name, dict(command=" ".join(["python", "benchmarks/success_by_kind.py"] + sys.argv[1:]),
+            save(args.name, dict(command=command_line("benchmarks/success_by_kind.py"),
                                  settings=settings, kinds=table), show=False)
     rates = [e["success_rate"] for e in table.values()]
     hours = {k: GOAL / (e["success_rate"] * e["grasps_per_s"]) / 3600 for k, e in table.items() if e["success_rate"]}

@@ -8,15 +8,17 @@ The first row of each kind is the base: the defaults with every --set applied. E
 any GraspConfig or SceneConfig field, `bin.FIELD`) to the base. Every row runs grasp
 ids 0..n-1 of seed 0 on native, so rows differ only by their settings. Prints a
 markdown table and writes benchmarks/results/NAME.json with the command line.
+`--types` also labels each row's successes by the paper's grasp types (mogx.analysis.types,
+the rules `python -m mogx.analyze` reports) and prints each type's share of them.
 """
 
 import argparse
-import sys
 import time
 
 import numpy as np
 
-from _common import positive_int, result_name, save
+from _common import command_line, positive_int, result_name, save
+from mogx.analysis.types import TYPES, label_all
 from mogx.dataset import held_histogram
 from mogx.models.objects import check_size
 from mogx.rollout.engine import GraspEngine
@@ -39,16 +41,24 @@ def kinds_arg(text: str) -> list[tuple[str, str]]:
     return pairs
 
 
-def run_row(kind: str, size: str, settings: dict, grasps: int, batch: int) -> dict:
+def type_counts(rows: dict) -> dict:
+    """How many of the successes each grasp type labels (a grasp of a combination counts for each)."""
+    success = {name: column[rows["success"]] for name, column in rows.items()}
+    counts = (label_all(success) > 0).sum(0)
+    return {name: int(c) for name, c in zip(TYPES, counts)}
+
+
+def run_row(kind: str, size: str, settings: dict, grasps: int, batch: int, types: bool = False) -> dict:
     grasp, scene = kind_configs(kind, size, settings)
     engine = GraspEngine(scene, grasp, seed=0, backend="native", batch_size=batch)
     start = time.perf_counter()
     rows = engine.run(np.arange(grasps))
     seconds = time.perf_counter() - start
-    return dict(success_rate=float(rows["success"].mean()), successes=int(rows["success"].sum()),
-                held_hist=held_histogram(rows["held_count"]), max_held=int(rows["held_count"].max()),
-                diverged=int(rows["diverged"].sum()), thrown_out=int(rows["thrown_count"].sum()),
-                grasps_per_s=grasps / seconds)
+    row = dict(success_rate=float(rows["success"].mean()), successes=int(rows["success"].sum()),
+               held_hist=held_histogram(rows["held_count"]), max_held=int(rows["held_count"].max()),
+               diverged=int(rows["diverged"].sum()), thrown_out=int(rows["thrown_count"].sum()),
+               grasps_per_s=grasps / seconds)
+    return {**row, "types": type_counts(rows)} if types else row
 
 
 def main():
@@ -60,6 +70,7 @@ def main():
     parser.add_argument("--variant", action="append", default=[], metavar="'NAME=VALUE ...'",
                         help="a row: these settings on top of the base (repeatable)")
     parser.add_argument("--no-base", action="store_true", help="run the variants only")
+    parser.add_argument("--types", action="store_true", help="label the successes by grasp type too")
     parser.add_argument("--name", type=result_name, default="sweep", help="results file: benchmarks/results/NAME.json")
     args = parser.parse_args()
     try:
@@ -78,12 +89,14 @@ def main():
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for kind, size in args.kinds:
         for label, settings in variants:
-            row = run_row(kind, size, {**base, **settings}, args.grasps, args.batch)
+            row = run_row(kind, size, {**base, **settings}, args.grasps, args.batch, args.types)
             results.append(dict(kind=kind, size=size, variant=label, settings={**base, **settings}, **row))
             hist = "/".join(map(str, row["held_hist"]))
             print(f"| {kind} | {size} | {label} | {row['success_rate']:.1%} | {hist} | {row['diverged']} | "
                   f"{row['thrown_out']} | {row['grasps_per_s']:.2f} |", flush=True)
-            save(args.name, dict(command=" ".join(["python", "benchmarks/sweep.py"] + sys.argv[1:]),
+            if args.types:
+                print("|  |  |  | types: " + ", ".join(f"{t} {c}" for t, c in row["types"].items() if c) + " |")
+            save(args.name, dict(command=command_line("benchmarks/sweep.py"),
                                  grasps=args.grasps, base=base, rows=results), show=False)
 
 

@@ -25,7 +25,7 @@ from mogx import dataset as mogx_dataset
 from mogx.analysis import cluster as clustering
 from mogx.analysis import plots
 from mogx.analysis.features import feature_matrix, feature_names, grasp_records
-from mogx.analysis.types import (PAPER_BARRETT_TYPES, PAPER_NAMES, TYPES, UNLABELLED, closest, explain,
+from mogx.analysis.types import (PAPER_BARRETT_TYPES, PAPER_NAMES, TYPES, UNLABELLED, closest, explain, one_short,
                                  grasp_of, label_all, label_name, primary_type)
 
 LABELS_FILE = "labels.h5"
@@ -181,6 +181,10 @@ def analyze(data_dir, out: Path | None = None, method: str = "kmeans", k: int | 
     for i in np.flatnonzero(~counts.any(1)):
         name, failed = closest(grasp_of(records, i))
         closest_types[int(records["grasp_id"][i])] = dict(closest=name, failed=[c.name for c in failed])
+    short = {t: Counter() for t in TYPES}  # what keeps each type from the grasps one condition short of it
+    for i in range(len(rows)):
+        for name, condition in one_short(grasp_of(records, i)).items():
+            short[name][condition] += 1
     try:
         result = clustering.cluster(features, method, k, seed)
     except ValueError as error:
@@ -244,6 +248,7 @@ def analyze(data_dir, out: Path | None = None, method: str = "kmeans", k: int | 
                    examples=examples, forces=forces, schema_version=ds.version,
                    unlabelled_closest=closest_types,
                    closest_counts=dict(Counter(c["closest"] for c in closest_types.values()).most_common()),
+                   one_short={t: dict(c.most_common()) for t, c in short.items()},
                    features=feature_names())
     (out / "summary.json").write_text(json.dumps(summary, indent=1))
     (out / "index.html").write_text(_html(summary, figures, out))
@@ -270,6 +275,12 @@ def _html(summary: dict, figures: dict, out: Path) -> str:
     combos = "".join(f"<tr><td>{e(c)}</td><td>{n}</td></tr>" for c, n in summary["combinations"].items())
     unlabelled = "".join(f"<tr><td>#{g}</td><td>{e(PAPER_NAMES[c['closest']])}</td><td>{e('; '.join(c['failed']))}</td></tr>"
                          for g, c in list(summary["unlabelled_closest"].items())[:30])
+    def short_row(p):
+        failed = summary["one_short"][p["type"]]
+        top = "; ".join(f"{condition} ({n})" for condition, n in list(failed.items())[:3])
+        return f"<tr><td>{e(p['name'])}</td><td>{p['grasps']}</td><td>{sum(failed.values())}</td><td>{e(top)}</td></tr>"
+
+    one_short = "".join(short_row(p) for p in summary["paper"])
     c = summary["clustering"]
     found = sum(1 for p in summary["paper"] if p["grasps"])
     pictures = "".join(f"<h3>{e(title)}</h3><img src='{e(os.path.relpath(path, out))}' style='max-width:100%'>"
@@ -290,6 +301,11 @@ Examples: the grasp of each type nearest its mean in the standardised features, 
 (held objects red, the hand translucent).</p>
 <table><tr><th>type</th><th>paper, Barrett</th><th>grasps</th><th>share of successes</th><th>typical example</th>
 <th></th></tr>{paper}</table>
+<h2>One condition short: what keeps each type from the grasps nearest it</h2><p>Successes that are not a
+type but hold every condition of it except one, and which conditions those are (the commonest three). A rare type
+is rare here for the reason in its row.</p>
+<table><tr><th>type</th><th>grasps of it</th><th>one condition short</th><th>the condition that failed (grasps)</th></tr>
+{one_short}</table>
 <h2>Labels and combinations</h2><table><tr><th>label</th><th>grasps</th></tr>{combos}</table>
 <h2>Unlabelled grasps: the closest type and what failed</h2><p>(the first 30; <code>python -m mogx.analyze DIR
 --explain GRASP_ID</code> prints every condition)</p>

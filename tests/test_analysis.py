@@ -18,7 +18,7 @@ from sklearn.metrics import adjusted_rand_score
 import mogx.dataset
 from mogx.analysis import cluster as clustering
 from mogx.analysis.features import feature_matrix, feature_names, grasp_records, part_touch
-from mogx.analysis.types import PAPER_NAMES, Thresholds, finger_angle_rad, label_name
+from mogx.analysis.types import PAPER_NAMES, TYPES, Thresholds, finger_angle_rad, label_name
 from mogx.models import barrett_constants as bh
 from mogx.models.scene import SceneConfig, compile_scene
 from mogx.rollout.config import GraspConfig
@@ -250,6 +250,11 @@ def test_analyze_writes_every_artefact(tiny, tmp_path):
     assert "against the paper" in (report / "index.html").read_text().lower()
     summary = json.loads((report / "summary.json").read_text())
     assert summary["replay_mismatches"] == 0 and summary["successes"] == int(ds["success"].sum())
+    # a grasp one condition short of a type is not of that type: the two never count one grasp twice
+    assert list(summary["one_short"]) == list(TYPES)
+    for t, failed in summary["one_short"].items():
+        assert summary["types"][t] + sum(failed.values()) <= summary["successes"], t
+    assert "one condition short" in (report / "index.html").read_text().lower()
 
 
 @pytest.mark.parametrize("args, message", [

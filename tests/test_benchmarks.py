@@ -1,6 +1,7 @@
 """The benchmark scripts' own arithmetic: the fidelity tests' p-values against textbook values."""
 
 import argparse
+import shlex
 import sys
 from pathlib import Path
 
@@ -9,7 +10,7 @@ import pytest
 sys.path.insert(0, str(Path(__file__).parent.parent / "benchmarks"))
 
 import fidelity  # noqa: E402
-from _common import result_name  # noqa: E402
+from _common import command_line, result_name  # noqa: E402
 
 
 def test_two_proportion_p_matches_the_textbook():
@@ -37,3 +38,10 @@ def test_result_names_stay_inside_the_results_folder():
     for bad in ("/tmp/x", "../x", "a/b", "", ".hidden"):
         with pytest.raises(argparse.ArgumentTypeError, match="plain file name"):
             result_name(bad)
+
+
+def test_a_recorded_command_runs_again_as_given(monkeypatch):
+    # a --variant holds several settings in one argument: joined with plain spaces it would split in two
+    argv = ["sweep.py", "--variant", "depth_range_m=0.08,0.12 wrist_push_n=40", "--name", "x"]
+    monkeypatch.setattr(sys, "argv", argv)
+    assert shlex.split(command_line("benchmarks/sweep.py")) == ["python", "benchmarks/sweep.py"] + argv[1:]

@@ -15,7 +15,7 @@ import pytest
 
 from mogx.analysis.features import PROXIMAL, SPREAD
 from mogx.analysis.types import (PALM_FACE_M, PAPER_BARRETT_NA, PAPER_BARRETT_TYPES, TYPES, Thresholds, explain,
-                                 finger_angle_rad, label_grasp, label_name, read_grasp)
+                                 finger_angle_rad, label_grasp, label_name, one_short, read_grasp)
 from mogx.models import barrett_constants as bh
 from mogx.rollout.evaluate import PART_NAMES
 
@@ -179,6 +179,22 @@ def test_explain_names_each_condition_and_the_closest_type_of_an_unlabelled_gras
     text = explain(read_grasp(**r))
     assert label(r) == "unlabelled" and "closest: Cup, failed: finger contact only (no palm)" in text
     assert "[ ] the palm presses it" in text and "[x] large flexion" in text
+
+
+def test_one_short_names_the_single_condition_a_grasp_misses_of_each_type_it_is_not():
+    # the paper's cylindrical wrap with the objects held a few mm off the palm (resting in the wrap, not
+    # pressed on the palm): a funnel, one condition short of cylindrical (the palm contact), and not of the
+    # finger-palm clip, which misses both the palm and its one finger
+    wrap = record(0, LARGE_DEG, [{"f1_proximal": PRESS_N}, {"f2_proximal": PRESS_N}, {"f3_distal": PRESS_N}],
+                  together=[(0, 1, REST_N), (1, 2, REST_N)], stopped=(1, 2, 3))
+    short = one_short(read_grasp(**wrap))
+    assert label(wrap) == "funnel"
+    assert short["cylindrical"] == "palm contact"
+    assert "funnel" not in short and "finger_palm_clip" not in short
+    # rails whose third finger curls under the objects as well: a cup, one short of tracks (the wall)
+    curled = record(0, LARGE_DEG, [{"f1_distal": REST_N, "f2_distal": REST_N}], depth_mm=CURL_MM)
+    assert label(curled) == "cup"
+    assert one_short(read_grasp(**curled))["tracks"].startswith("a third finger faces the tracks as a wall")
 
 
 # --- the four types the paper marks N/A on the Barrett ------------------------------------------------------

@@ -406,6 +406,22 @@ def closest(g: Grasp, t: Thresholds = Thresholds()) -> tuple[str, list[Condition
     return name, [c for c in conditions if not c.held]
 
 
+def one_short(g: Grasp, t: Thresholds = Thresholds()) -> dict[str, str]:
+    """type -> the one condition that failed, for each type this grasp is not but would be with one more
+    condition held (shape types over the groups no function type holds, function types over any group):
+    what keeps a rare type rare."""
+    counts, rest = grasp_types(g, t), contained(g, t)
+    candidates = list(shape_conditions(rest, t).items()) if rest.held_count else []
+    for group in g.groups:
+        candidates += list(function_conditions(g, group, t).items())
+    short = {}
+    for name, conditions in candidates:
+        failed = [c.name for c in conditions if not c.held]
+        if len(failed) == 1 and not counts[TYPES.index(name)]:
+            short.setdefault(name, failed[0])
+    return short
+
+
 def explain(g: Grasp, t: Thresholds = Thresholds()) -> str:
     """Each type's conditions as held or failed, with the measured values."""
     lines = [f"spread {_deg(g.spread_rad)} ({_abduction(g, t)}); distal links from the palm's plane "
