@@ -325,6 +325,38 @@ def test_agreement_counts_exact_labels_and_names_the_confusions():
     assert result["labellers_pairwise"] == {"0-1": 0, "0-2": 0, "1-2": 1}
 
 
+def test_fleiss_kappa_matches_the_textbook_example():
+    """Fleiss' kappa's worked example (Wikipedia, "Fleiss' kappa": 10 subjects, 14 raters, 5 categories):
+    P-bar 0.378, P-bar-e 0.213, kappa 0.210."""
+    from mogx.analysis.reference import fleiss_kappa
+
+    table = [[0, 0, 0, 0, 14], [0, 2, 6, 4, 2], [0, 0, 3, 5, 6], [0, 3, 9, 2, 0], [2, 2, 8, 1, 1],
+             [7, 7, 0, 0, 0], [3, 2, 6, 3, 0], [2, 5, 3, 2, 2], [6, 5, 2, 1, 0], [0, 2, 2, 3, 7]]
+    labels = [[c for c, n in zip("abcde", row) for _ in range(n)] for row in table]
+    assert fleiss_kappa(labels) == pytest.approx(0.210, abs=1e-3)
+    assert fleiss_kappa([["cup"] * 3, ["funnel"] * 3]) == 1.0
+    with pytest.raises(ValueError, match="as many for each"):
+        fleiss_kappa([["cup", "cup"], ["cup"]])
+
+
+def test_agreement_over_the_grasps_every_labeller_labels_alike():
+    from mogx.analysis.reference import agreement
+
+    # four grasps, three labellers: all alike on grasps 1-3 (the rules miss grasp 3), split on grasp 4
+    labels = {1: ["cup"] * 3, 2: ["funnel"] * 3, 3: ["cup"] * 3, 4: ["cup", "funnel", "funnel"]}
+    ref = {"grasps": [{"dataset": "d", "grasp_id": i, "split": "held_out", "label": ls[0],
+                       "guided_labels": [{"label": x} for x in ls[1:]]} for i, ls in labels.items()]}
+    rules = {("d", 1): "cup", ("d", 2): "funnel", ("d", 3): "funnel", ("d", 4): "funnel"}
+    result = agreement(ref, rules)["held_out"]["consensus"]
+    assert result["unanimous"] == dict(grasps=3, agree=2, share=2 / 3, confusions={"cup -> funnel": 1})
+    kappa = result["kappa"]
+    # the guided labellers give the same labels: Cohen's kappa 1. The rules (cup, funnel, funnel, funnel)
+    # against a guided labeller (cup, funnel, cup, funnel): observed 3/4; chance 1/4 x 2/4 + 3/4 x 2/4 = 1/2;
+    # kappa (3/4 - 1/2) / (1 - 1/2) = 0.5
+    assert kappa["labellers_cohen"]["1-2"] == 1.0
+    assert kappa["rules_cohen"]["1"] == pytest.approx(0.5)
+
+
 def test_agree_measures_other_thresholds_and_refuses_unknown_ones(tmp_path):
     """`agree --threshold NAME=VALUE` relabels with another threshold (here a press threshold above the
     squeeze, so the pinch becomes the cup it rests in); a name or value it cannot read exits 2 naming the

@@ -14,7 +14,9 @@ sizes, and writes them with empty labels (it never overwrites a file: labels are
 `--exclude` leaves out the grasps of sets already labelled, `--split` puts every drawn grasp in one
 split (a fresh held-out set);
 `sheets` draws the pictures the labels are given from (two grasps a sheet, three views each, the
-grasp id only: no rule's label); `agree` prints exact agreement per split and the confusions.
+grasp id only: no rule's label); `agree` prints exact agreement per split and the confusions, and where
+three labellers labelled a set, the same against their consensus and over the grasps they all label
+alike, and the agreement corrected for chance (Fleiss' and Cohen's kappa).
 """
 
 import argparse
@@ -25,6 +27,7 @@ from collections import Counter
 from pathlib import Path
 
 import numpy as np
+from sklearn.metrics import cohen_kappa_score
 
 from mogx import dataset as mogx_dataset
 from mogx.analysis.features import grasp_records
@@ -100,10 +103,35 @@ def _compare(pairs) -> tuple[int, Counter]:
     return same, confusions
 
 
+def fleiss_kappa(labels: list[list[str]]) -> float:
+    """Fleiss' kappa (Fleiss 1971) of labels given by the same number of raters to each subject: the
+    agreement among them beyond what their label frequencies give by chance (1: always the same, 0: chance)."""
+    categories = sorted({label for subject in labels for label in subject})
+    counts = np.array([[subject.count(c) for c in categories] for subject in labels], float)  # subjects x categories
+    raters = counts.sum(1)
+    if len(counts) == 0 or not (raters == raters[0]).all() or raters[0] < 2:
+        raise ValueError("Fleiss' kappa needs at least two labels of every subject, as many for each")
+    n = raters[0]
+    observed = ((counts * (counts - 1)).sum(1) / (n * (n - 1))).mean()
+    chance = ((counts.sum(0) / counts.sum()) ** 2).sum()
+    return 1.0 if chance == 1 else float((observed - chance) / (1 - chance))
+
+
+def _kappas(labels: list[list[str]], rule: list[str]) -> dict:
+    """Chance-corrected agreement: Fleiss' kappa among the labellers, Cohen's kappa of each labeller pair and
+    of the rules with each labeller (labellers 0: the first, 1-2: the guided)."""
+    by = list(zip(*labels))
+    kappa = lambda a, b: 1.0 if list(a) == list(b) else float(cohen_kappa_score(a, b))
+    return dict(labellers_fleiss=fleiss_kappa(labels),
+                labellers_cohen={f"{a}-{b}": kappa(by[a], by[b]) for a, b in ((0, 1), (0, 2), (1, 2))},
+                rules_cohen={str(a): kappa(rule, by[a]) for a in range(len(by))})
+
+
 def agreement(reference: dict, rules: dict) -> dict:
     """Per split: grasps, exact agreements with the first labeller, and the confusions; where the set has a
     second labeller's labels, how often the two agree; where it has two guided labellers' labels, the same
-    against the three labellers' consensus, and how often each pair of the three labellers agrees."""
+    against the three labellers' consensus and over the grasps all three label alike (unanimous), how often
+    each pair of the three labellers agrees, and the same chance-corrected (kappa)."""
     result = {}
     for split in SPLITS:
         grasps = [g for g in reference["grasps"] if g["split"] == split]
@@ -119,10 +147,15 @@ def agreement(reference: dict, rules: dict) -> dict:
             agreed = [(label, g) for g in guided if (label := consensus(g))]
             same, confusions = _compare((label, rules[key(g)]) for label, g in agreed)
             labels = [[g["label"]] + [x["label"] for x in g["guided_labels"]] for g in guided]
+            unanimous = [(ls[0], g) for ls, g in zip(labels, guided) if len(set(ls)) == 1]
+            same_all, confusions_all = _compare((label, rules[key(g)]) for label, g in unanimous)
             result[split]["consensus"] = dict(
                 grasps=len(agreed), agree=same, share=same / max(len(agreed), 1), confusions=dict(confusions.most_common()),
                 labellers_pairwise={f"{a}-{b}": sum(ls[a] == ls[b] for ls in labels) for a, b in ((0, 1), (0, 2), (1, 2))},
-                of=len(guided))
+                of=len(guided),
+                unanimous=dict(grasps=len(unanimous), agree=same_all, share=same_all / max(len(unanimous), 1),
+                               confusions=dict(confusions_all.most_common())),
+                kappa=_kappas(labels, [rules[key(g)] for g in guided]))
     return result
 
 
