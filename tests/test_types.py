@@ -349,6 +349,9 @@ def test_agreement_over_the_grasps_every_labeller_labels_alike():
     rules = {("d", 1): "cup", ("d", 2): "funnel", ("d", 3): "funnel", ("d", 4): "funnel"}
     result = agreement(ref, rules)["held_out"]["consensus"]
     assert result["unanimous"] == dict(grasps=3, agree=2, share=2 / 3, confusions={"cup -> funnel": 1})
+    # the guided pair agree on all four; the first labeller with them on three (not grasp 4), the rules too
+    # (not grasp 3)
+    assert result["guided_pair"] == dict(grasps=4, first_agrees=3, rules_agree=3)
     kappa = result["kappa"]
     # the guided labellers give the same labels: Cohen's kappa 1. The rules (cup, funnel, funnel, funnel)
     # against a guided labeller (cup, funnel, cup, funnel): observed 3/4; chance 1/4 x 2/4 + 3/4 x 2/4 = 1/2;

@@ -148,6 +148,7 @@ def agreement(reference: dict, rules: dict) -> dict:
             same, confusions = _compare((label, rules[key(g)]) for label, g in agreed)
             labels = [[g["label"]] + [x["label"] for x in g["guided_labels"]] for g in guided]
             unanimous = [(ls[0], g) for ls, g in zip(labels, guided) if len(set(ls)) == 1]
+            pair = [(ls, g) for ls, g in zip(labels, guided) if ls[1] == ls[2]]
             same_all, confusions_all = _compare((label, rules[key(g)]) for label, g in unanimous)
             result[split]["consensus"] = dict(
                 grasps=len(agreed), agree=same, share=same / max(len(agreed), 1), confusions=dict(confusions.most_common()),
@@ -155,6 +156,9 @@ def agreement(reference: dict, rules: dict) -> dict:
                 of=len(guided),
                 unanimous=dict(grasps=len(unanimous), agree=same_all, share=same_all / max(len(unanimous), 1),
                                confusions=dict(confusions_all.most_common())),
+                # the first labeller measured as the rules are, against the two guided labellers where they agree
+                guided_pair=dict(grasps=len(pair), first_agrees=sum(ls[0] == ls[1] for ls, _ in pair),
+                                 rules_agree=sum(rules[key(g)] == ls[1] for ls, g in pair)),
                 kappa=_kappas(labels, [rules[key(g)] for g in guided]))
     return result
 
