@@ -15,7 +15,7 @@ import argparse
 import mujoco
 import numpy as np
 
-from _common import command_line, add_scene_args, positive_int, result_name, save, step_grasp
+from _common import add_scene_args, command_line, positive_int, result_name, save, step_grasp
 from mogx.rollout.engine import GraspEngine
 from mogx.rollout.settings import kind_configs, parse_settings
 

@@ -23,7 +23,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from _common import command_line, RESULTS, add_scene_args, positive_int, positive_ints, result_name, save  # noqa: E402
+from _common import RESULTS, add_scene_args, command_line, positive_int, positive_ints, result_name, save  # noqa: E402
 from mogx.rollout.engine import GraspEngine  # noqa: E402
 from mogx.rollout.settings import kind_configs, parse_settings  # noqa: E402
 

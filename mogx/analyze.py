@@ -177,13 +177,14 @@ def analyze(data_dir, out: Path | None = None, method: str = "kmeans", k: int | 
     forces = "hand_force_n" in records
     if not forces:
         log(f"schema {ds.version}: no contact forces; every touch counts as a press (re-collect for schema 2)")
+    grasps = [grasp_of(records, i) for i in range(len(rows))]
     closest_types = {}
     for i in np.flatnonzero(~counts.any(1)):
-        name, failed = closest(grasp_of(records, i))
+        name, failed = closest(grasps[i])
         closest_types[int(records["grasp_id"][i])] = dict(closest=name, failed=[c.name for c in failed])
     short = {t: Counter() for t in TYPES}  # what keeps each type from the grasps one condition short of it
-    for i in range(len(rows)):
-        for name, condition in one_short(grasp_of(records, i)).items():
+    for g in grasps:
+        for name, condition in one_short(g).items():
             short[name][condition] += 1
     try:
         result = clustering.cluster(features, method, k, seed)

@@ -18,7 +18,8 @@ from sklearn.metrics import adjusted_rand_score
 import mogx.dataset
 from mogx.analysis import cluster as clustering
 from mogx.analysis.features import feature_matrix, feature_names, grasp_records, part_touch
-from mogx.analysis.types import PAPER_NAMES, TYPES, Thresholds, finger_angle_rad, label_name
+from mogx.analysis.types import (PAPER_NAMES, TYPES, Thresholds, contained, finger_angle_rad, function_conditions,
+                                 grasp_of, grasp_types, label_name, one_short, shape_conditions)
 from mogx.models import barrett_constants as bh
 from mogx.models.scene import SceneConfig, compile_scene
 from mogx.rollout.config import GraspConfig
@@ -255,6 +256,21 @@ def test_analyze_writes_every_artefact(tiny, tmp_path):
     for t, failed in summary["one_short"].items():
         assert summary["types"][t] + sum(failed.values()) <= summary["successes"], t
     assert "one condition short" in (report / "index.html").read_text().lower()
+    # and grasp by grasp: the one condition named is the only one of that type the grasp fails, the grasp is
+    # not of that type, and the report's counts are those grasps
+    records = grasp_records(ds, np.flatnonzero(ds["success"]))
+    counted, rules = {t: {} for t in TYPES}, Thresholds()
+    for i in range(len(records["grasp_id"])):
+        g = grasp_of(records, i)
+        labelled = {t for t, c in zip(TYPES, grasp_types(g)) if c}
+        rest = contained(g, rules)
+        candidates = [shape_conditions(rest, rules)] if rest.held_count else []
+        candidates += [function_conditions(g, group, rules) for group in g.groups]
+        for t, condition in one_short(g).items():
+            assert t not in labelled
+            assert any([c.name for c in conds[t] if not c.held] == [condition] for conds in candidates if t in conds)
+            counted[t][condition] = counted[t].get(condition, 0) + 1
+    assert counted == summary["one_short"]
 
 
 @pytest.mark.parametrize("args, message", [

@@ -154,7 +154,6 @@ def test_touching_without_force_is_no_clip_or_pinch():
     assert label(pressed) == "finger_finger_clip"
 
 
-
 def test_a_press_is_what_the_labellers_see_as_one_an_arrow_of_a_centimetre():
     """The labelling guide, which the reference labels follow: "a visible arrow of about 1 cm or more is a press,
     a dot without an arrow a touch or a rest", the arrows drawn 1 cm a newton. Tips touching two objects at
@@ -164,6 +163,7 @@ def test_a_press_is_what_the_labellers_see_as_one_an_arrow_of_a_centimetre():
                       depth_mm=CURL_MM)
     assert label(tips(0.7)) == "cup"
     assert label(tips(2.0)) == "fingertip_fingertip_pinch"
+
 
 def test_schema_1_records_without_forces_read_touches_as_presses():
     r = GRASPS["finger_finger_clip"][0]
@@ -337,6 +337,8 @@ def test_fleiss_kappa_matches_the_textbook_example():
     assert fleiss_kappa([["cup"] * 3, ["funnel"] * 3]) == 1.0
     with pytest.raises(ValueError, match="as many for each"):
         fleiss_kappa([["cup", "cup"], ["cup"]])
+    with pytest.raises(ValueError, match="as many for each"):
+        fleiss_kappa([])
 
 
 def test_agreement_over_the_grasps_every_labeller_labels_alike():

@@ -34,6 +34,7 @@ from mogx.analysis.features import grasp_records
 from mogx.analysis.types import TYPES, UNLABELLED, Thresholds, label_all, label_name
 
 SPLITS = ("tune", "held_out")
+VIEW_PX = (420, 380)  # each view of a sheet, width x height in pixels (sheets --view-px sets others)
 
 
 def load(*paths) -> dict:
@@ -108,8 +109,8 @@ def fleiss_kappa(labels: list[list[str]]) -> float:
     agreement among them beyond what their label frequencies give by chance (1: always the same, 0: chance)."""
     categories = sorted({label for subject in labels for label in subject})
     counts = np.array([[subject.count(c) for c in categories] for subject in labels], float)  # subjects x categories
-    raters = counts.sum(1)
-    if len(counts) == 0 or not (raters == raters[0]).all() or raters[0] < 2:
+    raters = counts.sum(1) if len(labels) else np.zeros(1)
+    if not (raters == raters[0]).all() or raters[0] < 2:
         raise ValueError("Fleiss' kappa needs at least two labels of every subject, as many for each")
     n = raters[0]
     observed = ((counts * (counts - 1)).sum(1) / (n * (n - 1))).mean()
@@ -121,6 +122,7 @@ def _kappas(labels: list[list[str]], rule: list[str]) -> dict:
     """Chance-corrected agreement: Fleiss' kappa among the labellers, Cohen's kappa of each labeller pair and
     of the rules with each labeller (labellers 0: the first, 1-2: the guided)."""
     by = list(zip(*labels))
+    # identical labels are full agreement; scikit-learn returns NaN for them when both give one label only
     kappa = lambda a, b: 1.0 if list(a) == list(b) else float(cohen_kappa_score(a, b))
     return dict(labellers_fleiss=fleiss_kappa(labels),
                 labellers_cohen={f"{a}-{b}": kappa(by[a], by[b]) for a, b in ((0, 1), (0, 2), (1, 2))},
@@ -206,7 +208,8 @@ def sample(ds, n: int, seed: int, split: str | None = None, exclude=()) -> list[
                  label="", note="") for r, split in zip(drawn, splits)]
 
 
-def sheets(reference: dict, root: Path, out: Path, per_sheet: int = 2, width: int = 420, height: int = 380) -> list:
+def sheets(reference: dict, root: Path, out: Path, per_sheet: int = 2, width: int = VIEW_PX[0],
+           height: int = VIEW_PX[1]) -> list:
     """PNG sheets of the grasps' pictures, captioned with the grasp id only."""
     from mogx.analysis.render import Replayer
     from mogx.analysis import plots
@@ -271,7 +274,8 @@ def main(argv=None) -> int:
                    help="agree: a rule threshold other than today's (mogx.analysis.types.Thresholds; SI units, "
                         "radians), to measure the rules' sensitivity (repeatable)")
     p.add_argument("--view-px", metavar="WxH",
-                   help="sheets: each view's size in pixels (default 420x380; larger shows arrows and parts better)")
+                   help=f"sheets: each view's size in pixels (default {VIEW_PX[0]}x{VIEW_PX[1]}; larger shows arrows "
+                        "and parts better)")
     p.add_argument("--root", default=".", help="where the source data sets' dirs are (default .)")
     p.add_argument("--out", help="sheets: the directory to write; sample: the JSON file to write")
     args = p.parse_args(argv)
@@ -285,7 +289,7 @@ def main(argv=None) -> int:
         p.error("--threshold is agree's")
     if args.action != "sheets" and args.view_px:
         p.error("--view-px is sheets'")
-    width, x, height = (args.view_px or "420x380").partition("x")
+    width, x, height = (args.view_px or "{}x{}".format(*VIEW_PX)).partition("x")
     if not (x and width.isdigit() and height.isdigit() and 64 <= int(width) <= 2000 and 64 <= int(height) <= 2000):
         p.error(f"--view-px {args.view_px!r}: WxH, each 64-2000 pixels (for example 640x580)")
     try:

@@ -106,6 +106,8 @@ NARROW_SPREAD_RAD = (0.0, 0.5)  # F1 and F2 side by side opposite F3: a two-side
 # 3 x 2 kg: the BarrettHand's rated active load at each of three fingertips (barrett_constants, [BH-WIKI]),
 # within a UR5e's 150 N protective force limit
 FINGERTIP_RATED_PUSH_N = 3 * 2.0 * 9.81
+SCOOP = {"spread_range_rad": NARROW_SPREAD_RAD}
+SCOOP_AND_PUSH = {**SCOOP, "wrist_push_n": FINGERTIP_RATED_PUSH_N}
 KIND_SETTINGS: dict[tuple[str, str], dict] = {
     # cones and pyramids, 0.21-0.33 of a cube's volume, pile shallow and the open claw stands on their
     # points; closing across the pile as a scoop picks 2.5-3 times as often as the full spread range in
@@ -113,17 +115,17 @@ KIND_SETTINGS: dict[tuple[str, str], dict] = {
     # times, with the push 5-8 times (48 grasps each, docs/rollout.md). The
     # large ones also get the small sizes' bin (mogx.models.scene.KIND_BINS); the small ones, already in it,
     # an arm that pushes the claw into the pile up to the fingertips' rated load instead
-    ("cone", "small"): {"spread_range_rad": NARROW_SPREAD_RAD, "wrist_push_n": FINGERTIP_RATED_PUSH_N},
-    ("cone", "large"): {"spread_range_rad": NARROW_SPREAD_RAD},
-    ("square_pyramid", "small"): {"spread_range_rad": NARROW_SPREAD_RAD, "wrist_push_n": FINGERTIP_RATED_PUSH_N},
-    ("square_pyramid", "large"): {"spread_range_rad": NARROW_SPREAD_RAD},
-    ("triangular_pyramid", "small"): {"spread_range_rad": NARROW_SPREAD_RAD, "wrist_push_n": FINGERTIP_RATED_PUSH_N},
-    ("triangular_pyramid", "large"): {"spread_range_rad": NARROW_SPREAD_RAD},
+    ("cone", "small"): SCOOP_AND_PUSH,
+    ("cone", "large"): SCOOP,
+    ("square_pyramid", "small"): SCOOP_AND_PUSH,
+    ("square_pyramid", "large"): SCOOP,
+    ("triangular_pyramid", "small"): SCOOP_AND_PUSH,
+    ("triangular_pyramid", "large"): SCOOP,
     # peanuts, in their bowl-sized bin (KIND_BINS): the small pointed kinds' scoop and push, 30.2 % of 96
     # grasps; 10.4 % of 48 with the arm's default 20 N push (docs/rollout.md, session 11)
-    ("peanut", "real"): {"spread_range_rad": NARROW_SPREAD_RAD, "wrist_push_n": FINGERTIP_RATED_PUSH_N},
+    ("peanut", "real"): SCOOP_AND_PUSH,
     # coins, heaped in their steep bowl (KIND_BINS): the same scoop and push (docs/rollout.md, session 12)
-    ("coin", "real"): {"spread_range_rad": NARROW_SPREAD_RAD, "wrist_push_n": FINGERTIP_RATED_PUSH_N},
+    ("coin", "real"): SCOOP_AND_PUSH,
 }
 
 
