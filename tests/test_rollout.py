@@ -9,6 +9,7 @@ import mujoco
 import numpy as np
 import pytest
 
+import golden
 from mogx.models import barrett_constants as bh
 from mogx.models.scene import SceneConfig
 from mogx.rollout import policy
@@ -267,6 +268,11 @@ def test_mjx_gives_identical_controls_and_close_outcomes(tiny_native_rows, backe
         close = np.abs(a[field] - b[field]) < 0.05
         assert close.mean() >= 0.75, (field, a[field], b[field])
     assert np.median(np.abs(a["joint_angles"] - b["joint_angles"])) < median_rad
+    golden.check(f"tiny_{backend}", b)
+
+
+def test_tiny_native_rows_are_the_recorded_ones(tiny_native_rows):
+    golden.check("tiny_native", tiny_native_rows)
 
 
 def test_mjx_warp_sizes_cover_the_piles_contacts():
