@@ -67,21 +67,18 @@ def mjx_backends(text: str) -> list[str]:
 def step_grasp(engine, planned, grasp_index: int = 0):
     """Steps one planned grasp on one MjData exactly as native does (the same plan, controls and
     substeps), yielding (tick, substep, data, wrist target, finger targets) after every physics step.
-    planned: engine.plan(ids); grasp_index: which of its grasps."""
+    planned: engine.plan(ids) (a Grasps); grasp_index: which of its grasps."""
     model, layout, grasp = engine.model, engine.layout, engine.config
-    keys, plan, schedule = planned
-    one = lambda d: {k: v[grasp_index: grasp_index + 1] for k, v in d.items()}
-    plan, schedule, keys = one(plan), one(schedule), keys[grasp_index: grasp_index + 1]
+    g = grasp_index
     data = mujoco.MjData(model)
-    data.qpos[:], data.ctrl[:] = engine.initial_state(0, plan, schedule)
-    target = np.full((1, 3), grasp.preshape_rad)
-    for tick in range(int(schedule["t_end"][0])):
-        wrist, spread, target = engine.controls(keys, plan, schedule, np.array([tick]), target)
-        data.ctrl[layout.wrist_ctrl], data.ctrl[layout.finger_ctrl] = wrist[0], target[0]
-        data.ctrl[layout.spread_ctrl] = spread[0]
+    data.qpos[:], data.ctrl[:] = planned.qpos0[g], planned.ctrl0[g]
+    for tick in range(int(planned.schedule["t_end"][g])):
+        wrist, target = planned.wrist[g, tick], planned.fingers[g, tick]
+        data.ctrl[layout.wrist_ctrl], data.ctrl[layout.finger_ctrl] = wrist, target
+        data.ctrl[layout.spread_ctrl] = planned.plan["spread_rad"][g]
         for substep in range(grasp.substeps):
             mujoco.mj_step(model, data)
-            yield tick, substep, data, wrist[0], target[0]
+            yield tick, substep, data, wrist, target
 
 
 def save(name: str, result: dict, show: bool = True) -> Path:

@@ -59,7 +59,7 @@ def main():
             start = time.perf_counter()
             engine.run(ids)
             times.append(time.perf_counter() - start)
-        steps = batch * engine._mjx.n_ticks * engine.config.substeps
+        steps = batch * engine.n_ticks * engine.config.substeps
         entry = dict(backend=backend, batch=batch, first_call_s=first, median_s=statistics.median(times),
                      grasps_per_s=batch / statistics.median(times), steps_per_s=steps / statistics.median(times),
                      success_rate=float(rows["success"].mean()), diverged=int(rows["diverged"].sum()))

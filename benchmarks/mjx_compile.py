@@ -23,11 +23,9 @@ import numpy as np
 from mogx.models.scene import SceneConfig
 from mogx.rollout.config import GraspConfig
 from mogx.rollout.engine import GraspEngine
-from mogx.rollout.mjx_backend import MjxRunner
 kind, size, n, batch = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
 engine = GraspEngine(SceneConfig(kind, size, n), GraspConfig(), seed=0, backend="mjx", batch_size=batch)
-runner = MjxRunner(engine)
-print(json.dumps(dict(compile_s=runner.compile_seconds(engine.plan(np.arange(batch)), batch))))
+print(json.dumps(dict(compile_s=engine.physics().compile_seconds(engine.plan(np.arange(batch))))))
 """
 
 

@@ -56,14 +56,13 @@ def main():
     # what MJX moves, and its difference from C would measure that, not MJX)
     awake = backend_scene(engine.scene, "mjx")
     model = compile_scene(awake)
-    _, plan, schedule = engine.plan(np.arange(args.batch))
-    starts = [engine.initial_state(g, plan, schedule) for g in range(args.batch)]
-    qpos, ctrl = np.stack([s[0] for s in starts]), np.stack([s[1] for s in starts])
+    planned = engine.plan(np.arange(args.batch))
+    qpos, ctrl = planned.qpos0, planned.ctrl0
 
     mjx_runs = {cap: _time_mjx(_capped(awake, cap) if cap != "none" else model, qpos, ctrl, args.steps)
                 for cap in args.caps}
     if args.warp:
-        mjx_runs["warp"] = _time_mjx(model, qpos, ctrl, args.steps, warp_sizes=mjx_backend.warp_sizes(engine))
+        mjx_runs["warp"] = _time_mjx(model, qpos, ctrl, args.steps, warp_sizes=mjx_backend.warp_sizes(engine.model, engine.piles))
 
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
     data = mujoco.MjData(model)

@@ -32,21 +32,20 @@ from mogx.rollout.engine import MJX_BACKENDS, GraspEngine
 def ceiling(engine: GraspEngine, grasp_ids, nthread: int) -> tuple[float, int]:
     """(seconds, physics steps) of mujoco.rollout on the grasps' own controls."""
     model, layout, config = engine.model, engine.layout, engine.config
-    keys, plan, schedule = engine.plan(grasp_ids)
-    n, n_ticks = len(keys), int(schedule["t_end"].max())
+    planned = engine.plan(grasp_ids)
+    n, n_ticks = len(planned), int(planned.schedule["t_end"].max())
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
     data = mujoco.MjData(model)
     state = np.zeros((n, mujoco.mj_stateSize(model, spec)))
     for g in range(n):
-        data.qpos[:], data.ctrl[:] = engine.initial_state(g, plan, schedule)
+        data.qpos[:], data.ctrl[:] = planned.qpos0[g], planned.ctrl0[g]
         data.qvel[:] = 0.0
         mujoco.mj_getState(model, data, state[g], spec)
-    target = np.full((n, 3), config.preshape_rad)
     controls = np.zeros((n_ticks, n, model.nu))
     for t in range(n_ticks):
-        wrist, spread, target = engine.controls(keys, plan, schedule, np.full(n, t), target)
-        controls[t][:, layout.wrist_ctrl], controls[t][:, layout.finger_ctrl] = wrist, target
-        controls[t][:, layout.spread_ctrl] = spread
+        controls[t][:, layout.wrist_ctrl] = planned.wrist[:, t]
+        controls[t][:, layout.finger_ctrl] = planned.fingers[:, t]
+        controls[t][:, layout.spread_ctrl] = planned.plan["spread_rad"]
     datas = [mujoco.MjData(model) for _ in range(nthread)]
     start = time.perf_counter()
     for t in range(n_ticks):  # one tick a call, feeding the last state on
@@ -102,7 +101,7 @@ def main():
         mjx_rows = mjx_engine.run(ids[: args.mjx_grasps])
         seconds = time.perf_counter() - start
         result[f"{name}_grasps_per_s"] = args.mjx_grasps / seconds
-        result[f"{name}_steps_per_s"] = args.mjx_grasps * mjx_engine._mjx.n_ticks * engine.config.substeps / seconds
+        result[f"{name}_steps_per_s"] = args.mjx_grasps * mjx_engine.n_ticks * engine.config.substeps / seconds
         result[f"{name}_over_native_grasps"] = result[f"{name}_grasps_per_s"] / result["native_grasps_per_s"]
         result[f"{name}_success_rate"] = float(mjx_rows["success"].mean())
         result[f"{name}_success_flipped"] = int((mjx_rows["success"] != rows["success"][: args.mjx_grasps]).sum())

@@ -77,7 +77,8 @@ def main():
         parser.error(str(error))
     engine = GraspEngine(scene, grasp, seed=args.seed, backend="native", batch_size=1)
     model, layout = engine.model, engine.layout
-    keys, plan, schedule = engine.plan([args.grasp_id])
+    planned = engine.plan([args.grasp_id])
+    plan, schedule = planned.plan, planned.schedule
     at = lambda field: int(schedule[field][0])
     print(f"grasp {args.grasp_id}: spread {plan['spread_rad'][0]:.2f} rad, pile top {engine.pile_top[plan['pile'][0]]:.3f} m, "
           f"wrist goal {schedule['goal_z'][0]:.3f} m, closing ticks {at('t_descend')}-{at('t_close_end')}, end {at('t_end')}")
@@ -86,7 +87,7 @@ def main():
     wall_geom = np.array([model.geom(g).name.startswith("bin_wall") for g in range(model.ngeom)])
     deepest_m, wall_ticks = 0.0, 0
     key_ticks = {at("t_descend"): "closing_start", at("t_close_end") - 1: "closing_end", at("t_close_end") + 8: "lifting"}
-    for tick, substep, data, wrist, target in step_grasp(engine, (keys, plan, schedule)):
+    for tick, substep, data, wrist, target in step_grasp(engine, planned):
         deepest_m = max(deepest_m, deepest_hand_contact_m(data, hand_geom))  # every step, to find the deepest
         if substep < grasp.substeps - 1:
             continue

@@ -32,7 +32,7 @@ def test_random_walk_step_frequencies():
     config = GraspConfig()
     keys = policy.grasp_keys(0, np.arange(200))
     start = jp.full(3, 1.2)  # mid-range: no clipping
-    steps = jax.vmap(lambda k: jax.vmap(lambda t: policy.walk_step(config, k, t, start) - start)(jp.arange(50)))(keys)
+    steps = jax.vmap(lambda k: jax.vmap(lambda t: policy.walk_step(policy.params(config), k, t, start) - start)(jp.arange(50)))(keys)
     steps = np.round(np.asarray(steps) / np.deg2rad(3.0)).ravel()
     n = steps.size  # 30,000 draws
     for value, p in ((1, 0.7), (-1, 0.1), (0, 0.2)):
@@ -45,7 +45,7 @@ def test_walk_stays_in_joint_range():
     key = policy.grasp_keys(0, [0])[0]
     target = jp.full(3, 2.40)
     for t in range(5):
-        target = policy.walk_step(config, key, t, target)
+        target = policy.walk_step(policy.params(config), key, t, target)
     np.testing.assert_allclose(target, bh.PROXIMAL_RANGE_RAD[1])
 
 
@@ -53,22 +53,43 @@ def test_stop_distributions_respect_their_bounds():
     for stop in ("uniform", "geometric"):
         config = GraspConfig(stop=stop, stop_ticks=(10, 40))
         keys = policy.grasp_keys(3, np.arange(2000))
-        ticks = np.asarray(jax.vmap(lambda k: policy.sample_plan(config, k).stop_tick)(keys))
+        ticks = np.asarray(jax.vmap(lambda k: policy.sample_plan(policy.params(config), k).stop_tick)(keys))
         assert ticks.min() >= 10 and ticks.max() <= 40
         if stop == "uniform":
             assert abs(ticks.mean() - 25) < 1.0
 
 
 def test_plan_depends_only_on_seed_and_grasp_id(engine):
-    _, plan_a, sched_a = engine.plan([5, 6, 7])
-    _, plan_b, sched_b = engine.plan([9, 7, 1, 2, 3])
-    for f in plan_a:
-        assert plan_a[f][2] == plan_b[f][1]
-    for f in sched_a:
-        assert sched_a[f][2] == sched_b[f][1]
+    """Also across planning blocks: grasp 7 is the 3rd of one call and the 66th of another."""
+    a = engine.plan([5, 6, 7])
+    b = engine.plan(list(range(100, 165)) + [7, 1])
+    for columns_a, columns_b in ((a.plan, b.plan), (a.schedule, b.schedule)):
+        for f in columns_a:
+            assert columns_a[f][2] == columns_b[f][65], f
+    np.testing.assert_array_equal(a.wrist[2], b.wrist[65])
+    np.testing.assert_array_equal(a.fingers[2], b.fingers[65])
     other_seed = copy.copy(engine)
     other_seed.seed = 8
-    assert other_seed.plan([7])[1]["x_m"][0] != plan_a["x_m"][2]
+    assert other_seed.plan([7]).plan["x_m"][0] != a.plan["x_m"][2]
+
+
+def test_planned_controls_are_the_policy_tick_by_tick(engine):
+    """The controls planned with the grasp are what policy.tick_controls, compiled, gives at each
+    tick (as the backends once called it), the finger targets carried on from the preshape, and the
+    spread is the plan's throughout."""
+    grasps = engine.plan([3, 4])
+    p, tick_controls = policy.params(engine.config), jax.jit(policy.tick_controls)
+    for g in range(2):
+        key = jp.asarray(grasps.keys[g])
+        plan = policy.GraspPlan(**{f: jp.asarray(v[g]) for f, v in grasps.plan.items()})
+        schedule = policy.Schedule(**{f: jp.asarray(v[g]) for f, v in grasps.schedule.items()})
+        target = jp.full(3, engine.config.preshape_rad)
+        for tick in range(int(grasps.schedule["t_end"][g])):
+            wrist, spread, target = tick_controls(p, key, plan, schedule, tick, target)
+            np.testing.assert_array_equal(grasps.wrist[g, tick], wrist)
+            np.testing.assert_array_equal(grasps.fingers[g, tick], target)
+            assert spread == grasps.plan["spread_rad"][g]
+    assert grasps.wrist.shape[1] >= engine.n_ticks
 
 
 def _assert_rows_equal(a: dict, i: int, b: dict, j: int):
@@ -117,12 +138,12 @@ def test_early_end_changes_no_outcome():
 def test_outcome_is_decided_only_when_the_hand_is_clear_and_nothing_moves():
     config, t_close_end = GraspConfig(), np.array([40])
     decided = lambda ticks, bottom, top, speed: bool(policy.outcome_decided(
-        config, t_close_end, np.array([ticks]), np.array([bottom]), np.array([top]), np.array([speed]))[0])
+        config.early_end, t_close_end, np.array([ticks]), np.array([bottom]), np.array([top]), np.array([speed]))[0])
     assert decided(45, 0.20, 0.15, 0.0)
     assert not decided(40, 0.20, 0.15, 0.0), "still closing"
     assert not decided(45, 0.155, 0.15, 0.0), "an object within the margin below the hand"
     assert not decided(45, 0.20, 0.15, 0.1), "an object in flight"
-    assert not policy.outcome_decided(dataclasses.replace(config, early_end=False), t_close_end, np.array([45]),
+    assert not policy.outcome_decided(False, t_close_end, np.array([45]),
                                       np.array([0.2]), np.array([0.15]), np.array([0.0]))[0]
 
 
@@ -282,7 +303,7 @@ def test_mjx_warp_sizes_cover_the_piles_contacts():
     data = mujoco.MjData(engine.model)
     data.qpos[:] = engine.piles[0]
     mujoco.mj_forward(engine.model, data)
-    contacts, rows = mjx_backend.warp_sizes(engine)
+    contacts, rows = mjx_backend.warp_sizes(engine.model, engine.piles)
     assert contacts >= 2 * data.ncon + mjx_backend.WARP_EXTRA_CONTACTS and rows >= 2 * data.nefc
     # condim 6 spheres on pyramidal cones: 10 rows a contact (MuJoCo's docs, "Contact")
     assert mjx_backend._rows_per_contact(engine.model) == 10
@@ -294,7 +315,7 @@ def test_mjx_warp_flags_a_world_that_overflows_its_contacts(monkeypatch):
     from mogx.rollout import mjx_backend
 
     # three objects resting on the floor need at least 3 contacts
-    monkeypatch.setattr(mjx_backend, "warp_sizes", lambda engine: (1, 4))
+    monkeypatch.setattr(mjx_backend, "warp_sizes", lambda model, piles: (1, 4))
     rows = GraspEngine(TINY_SCENE, TINY, seed=1, backend="mjx-warp", batch_size=2).run(np.arange(2))
     assert rows["diverged"].all() and not rows["success"].any()
 
@@ -328,9 +349,10 @@ def test_max_ticks_bounds_every_grasps_schedule(engine):
     fast descent and a slow lift make the lift the longest part)."""
     config = dataclasses.replace(SHORT, depth_range_m=(0.2, 0.2), descend_speed_m_s=0.3, lift_speed_m_s=0.15)
     layout, tops = engine.layout, jp.asarray(engine.pile_top)
-    plans = jax.vmap(lambda k: policy.sample_plan(config, k))(policy.grasp_keys(0, np.arange(64)))
-    schedule = jax.vmap(lambda p: policy.make_schedule(config, p, tops[p.pile], layout.tip_below_wrist_m,
-                                                       layout.rim_z))(plans)
+    p, lift_z = policy.params(config), policy.lift_z_m(config, layout.rim_z)
+    plans = jax.vmap(lambda k: policy.sample_plan(p, k))(policy.grasp_keys(0, np.arange(64)))
+    schedule = jax.vmap(lambda plan: policy.make_schedule(p, plan, tops[plan.pile], policy.hover_above_top_m(layout.tip_below_wrist_m),
+                                                          lift_z))(plans)
     bound = policy.max_ticks(config, layout.tip_below_wrist_m, layout.rim_z, engine.pile_top)
     assert int(schedule.t_end.max()) <= bound <= int(schedule.t_end.max()) + config.stop_ticks[1]
 

@@ -69,14 +69,12 @@ def test_every_name_is_a_valid_setting():
 # --- the approach levers -----------------------------------------------------------------------
 def _wrist_targets(config: GraspConfig, n_ticks: int = 80):
     """The wrist targets of grasp 3 tick by tick (a pile top at 0.12 m), and its schedule."""
-    key = policy.grasp_keys(0, [3])[0]
-    plan = policy.sample_plan(config, key)
-    schedule = policy.make_schedule(config, plan, jp.asarray(0.12), 0.18, 0.09)
-    wrist, target = [], jp.full(3, config.preshape_rad)
-    for tick in range(n_ticks):
-        w, _, target = policy.tick_controls(config, key, plan, schedule, tick, target)
-        wrist.append(np.asarray(w))
-    return np.array(wrist), schedule
+    key, p = policy.grasp_keys(0, [3])[0], policy.params(config)
+    plan = policy.sample_plan(p, key)
+    schedule = policy.make_schedule(p, plan, jp.asarray(0.12), policy.hover_above_top_m(0.18),
+                                    policy.lift_z_m(config, 0.09))
+    wrist, _ = policy.control_table(p, key, plan, schedule, n_ticks)
+    return np.asarray(wrist), schedule
 
 
 def test_close_lead_starts_the_walk_earlier_and_leaves_the_descent_alone():
@@ -93,7 +91,7 @@ def test_close_lead_starts_the_walk_earlier_and_leaves_the_descent_alone():
 
 def test_wiggle_circles_the_wrist_target_without_a_jump():
     config = GraspConfig(wiggle_m=0.01, wiggle_period_s=0.4)
-    offsets = np.array(jax.vmap(lambda t: jp.stack(policy.wiggle_offset(config, t)))(jp.arange(60)))
+    offsets = np.array(jax.vmap(lambda t: jp.stack(policy.wiggle_offset(policy.params(config), t)))(jp.arange(60)))
     radius = np.hypot(offsets[:, 0], offsets[:, 1])
     assert radius[0] < 0.002 and radius.max() <= 0.01 + 1e-7  # grows from the aim, never past wiggle_m
     np.testing.assert_allclose(radius[10:], 0.01, atol=1e-6)  # a full circle once the first turn is done

@@ -4,8 +4,9 @@
     results = engine.run(np.arange(256))        # dict of per-grasp arrays
     engine.replay(17)                           # grasp 17 again, on native
 
-Every backend returns the same columns (the record, mogx/rollout/record.py); the engine knows no
-files: collection writes them.
+The engine plans the grasps, a backend (mogx/rollout/backend.py) steps them, and the engine
+evaluates each final state into the record (mogx/rollout/record.py): every backend returns the
+same columns. The engine knows no files: collection writes them.
 """
 
 import copy
@@ -19,11 +20,21 @@ import numpy as np
 
 from mogx.models.scene import SceneConfig, compile_scene, settled_piles
 from mogx.rollout import policy, record
+from mogx.rollout.backend import Backend, Ended, Grasps
 from mogx.rollout.config import GraspConfig
+from mogx.rollout.evaluate import evaluate
 from mogx.rollout.scene_state import SceneLayout, initial_state, object_positions, outside_bin, pile_top_z
 
 BACKENDS = ("auto", "native", "mjx", "mjx-warp")
 MJX_BACKENDS = ("mjx", "mjx-warp")  # MJX's JAX implementation and its Warp implementation (mujoco_warp)
+# A run's piles have seeds seed * PILE_SEEDS_PER_SEED + i, i < n_piles (at most 1024): neighbouring
+# run seeds never share a pile
+PILE_SEEDS_PER_SEED = 10_000
+# Grasps are planned in blocks of PLAN_BLOCK ids and their controls for a multiple of TICK_BLOCK
+# ticks, so that one compiled plan serves every shard and every scene of a run (the config is a
+# traced argument, policy.PolicyParams)
+PLAN_BLOCK = 64
+TICK_BLOCK = 64
 
 
 def resolve_backend(backend: str) -> str:
@@ -47,8 +58,19 @@ def backend_scene(scene: SceneConfig, backend: str) -> SceneConfig:
     return scene if backend == "native" else dataclasses.replace(scene, sleep_tolerance=None)
 
 
-def pile_seeds(seed: int, n_piles: int) -> list[int]:
-    return [seed * 10_000 + i for i in range(n_piles)]
+@functools.partial(jax.jit, static_argnames="n_ticks")
+def _plan(p: policy.PolicyParams, keys, pile_top, hover_above_top_m, lift_z, n_ticks: int):
+    """Plan, schedule and controls of each grasp of `keys`: one compiled call for a block."""
+    def one(key):
+        plan = policy.sample_plan(p, key)
+        schedule = policy.make_schedule(p, plan, pile_top[plan.pile], hover_above_top_m, lift_z)
+        return plan, schedule, *policy.control_table(p, key, plan, schedule, n_ticks)
+
+    return jax.vmap(one)(keys)
+
+
+def _round_up(n: int, block: int) -> int:
+    return -(-n // block) * block
 
 
 class GraspEngine:
@@ -64,44 +86,56 @@ class GraspEngine:
                              f"(backend {self.backend!r})")
         self.model = compile_scene(self.scene)
         self.layout = SceneLayout.of(self.model, self.scene, config.preshape_rad)
-        self.piles = settled_piles(self.model, self.scene, pile_seeds(self.seed, config.n_piles))
+        pile_seeds = [self.seed * PILE_SEEDS_PER_SEED + i for i in range(config.n_piles)]
+        self.piles = settled_piles(self.model, self.scene, pile_seeds)
         self.pile_top = pile_top_z(self.layout, self.piles, scene.object().radius_m)
         # (n_piles, n): objects a pile starts with outside the bin, which no grasp threw out
         self.pile_outside = outside_bin(self.layout, object_positions(self.layout, self.piles))
-        self._plan_fn = jax.jit(jax.vmap(self._plan_one, in_axes=(0, None)))
-        self._controls_fn = jax.jit(jax.vmap(functools.partial(policy.tick_controls, config)))
-        self._mjx = None
+        self.n_ticks = policy.max_ticks(config, self.layout.tip_below_wrist_m, self.layout.rim_z, self.pile_top)
+        self._policy = policy.params(config)
+        self._physics: Backend | None = None
 
-    # --- shared by the backends ------------------------------------------------------
-    def _plan_one(self, key, pile_top):
-        plan = policy.sample_plan(self.config, key)
-        schedule = policy.make_schedule(self.config, plan, pile_top[plan.pile], self.layout.tip_below_wrist_m,
-                                        self.layout.rim_z)
-        return plan, schedule
-
-    def plan(self, grasp_ids) -> tuple[np.ndarray, dict, dict]:
-        """(keys, plan columns, schedule columns) of the grasps, as numpy."""
-        keys = policy.grasp_keys(self.seed, np.asarray(grasp_ids))
-        plan, schedule = self._plan_fn(keys, jp.asarray(self.pile_top))
-        as_np = lambda nt: {f: np.asarray(v) for f, v in nt._asdict().items()}
-        return np.asarray(keys), as_np(plan), as_np(schedule)
-
-    def controls(self, keys, plan: dict, schedule: dict, tick, target):
-        wrist, spread, target = self._controls_fn(
-            keys, policy.GraspPlan(**plan), policy.Schedule(**schedule), jp.asarray(tick), jp.asarray(target))
-        return np.asarray(wrist), np.asarray(spread), np.asarray(target)
+    def plan(self, grasp_ids) -> Grasps:
+        """Everything the grasps do that their keys fix: plan, schedule, start state, controls."""
+        grasp_ids = np.asarray(grasp_ids)
+        n = len(grasp_ids)
+        padded = np.resize(grasp_ids, _round_up(n, PLAN_BLOCK))  # one compiled shape for any shard
+        keys = policy.grasp_keys(self.seed, padded)
+        layout = self.layout
+        lift_z = np.float32(policy.lift_z_m(self.config, layout.rim_z))
+        planned = _plan(self._policy, keys, jp.asarray(self.pile_top), policy.hover_above_top_m(layout.tip_below_wrist_m),
+                        lift_z,
+                        n_ticks=_round_up(self.n_ticks, TICK_BLOCK))
+        plan, schedule, wrist, fingers = (jax.tree.map(lambda a: np.asarray(a)[:n], part) for part in planned)
+        plan, schedule = plan._asdict(), schedule._asdict()
+        starts = [self.initial_state(g, plan, schedule) for g in range(n)]
+        return Grasps(np.asarray(keys)[:n], plan, schedule, np.stack([s[0] for s in starts]),
+                      np.stack([s[1] for s in starts]), wrist, fingers)
 
     def initial_state(self, g: int, plan: dict, schedule: dict):
+        """(qpos, ctrl) of grasp g of a plan at the start of its descent."""
         row = {f: float(plan[f][g]) for f in ("x_m", "y_m", "yaw_rad", "spread_rad")}
         return initial_state(self.layout, self.model, self.piles[int(plan["pile"][g])], row,
                              float(schedule["hover_z"][g]), self.config.preshape_rad)
 
-    def empty_outcome(self) -> dict:
-        """The outcome of a grasp that diverged: every outcome field of the record blank."""
-        return record.blank_outcome(self.layout.n_objects)
+    def physics(self) -> Backend:
+        """This engine's backend, built on first use."""
+        if self._physics is None:
+            self._physics = self._make_backend(self.backend, self.batch_size, self.nthread)
+        return self._physics
+
+    def _make_backend(self, backend: str, batch_size: int, nthread: int) -> Backend:
+        if backend == "native":
+            from mogx.rollout.native import NativeBackend
+
+            return NativeBackend(self.model, self.layout, self.config, batch_size, nthread)
+        from mogx.rollout.mjx_backend import MjxBackend
+
+        return MjxBackend(self.model, self.layout, self.config, batch_size, self.n_ticks, self.piles,
+                          impl="warp" if backend == "mjx-warp" else "jax")
 
     # --- running ------------------------------------------------------------------------
-    def run(self, grasp_ids, on_done=None) -> dict:
+    def run(self, grasp_ids, on_done=None, physics: Backend | None = None) -> dict:
         """Runs the grasps and returns the record's columns (mogx/rollout/record.py), in the order given.
 
         on_done(record, data), if given, is called as each grasp ends, with its
@@ -110,21 +144,27 @@ class GraspEngine:
         grasp_ids = np.asarray(grasp_ids, dtype=np.int64)
         if grasp_ids.ndim != 1 or len(grasp_ids) == 0 or (grasp_ids < 0).any():
             raise ValueError("grasp_ids must be a non-empty 1-D array of non-negative integers")
-        planned = self.plan(grasp_ids)
-        if self.backend == "native":
-            from mogx.rollout import native
-
-            records = native.run(self, planned, self.batch_size, self.nthread, on_done)
-        else:
-            from mogx.rollout import mjx_backend
-
-            if self._mjx is None:
-                self._mjx = mjx_backend.MjxRunner(self, impl="warp" if self.backend == "mjx-warp" else "jax")
-            records = self._mjx.run(planned, self.batch_size, on_done)
-        keys, plan, schedule = planned
-        outcome = {field: np.stack([np.asarray(r[field]) for r in records]) for field in records[0]}
+        grasps = self.plan(grasp_ids)
+        outcomes: list[dict | None] = [None] * len(grasps)
+        for ended in (physics or self.physics()).rollout(grasps):
+            outcomes[ended.index] = self._outcome(grasps, ended)
+            if on_done is not None:
+                on_done(outcomes[ended.index], ended.data)
+        columns = {field: np.stack([np.asarray(o[field]) for o in outcomes]) for field in outcomes[0]}
         return record.columns(self.layout.n_objects, record.ENGINE_FIELDS,
-                              {"grasp_id": grasp_ids, "key": keys.astype(np.uint32), **plan, **schedule, **outcome})
+                              {"grasp_id": grasp_ids, "key": grasps.keys.astype(np.uint32), **grasps.plan,
+                               **grasps.schedule, **columns})
+
+    def _outcome(self, grasps: Grasps, ended: Ended) -> dict:
+        """A grasp's outcome fields: from its final state, or blank where it diverged."""
+        outcome = record.blank_outcome(self.layout.n_objects)
+        outcome.update(diverged=bool(ended.diverged), joint_angles=np.asarray(ended.joint_angles, np.float64),
+                       n_ticks=int(ended.n_ticks),
+                       finger_target_final=grasps.fingers[ended.index, ended.n_ticks - 1].astype(np.float64))
+        if not ended.diverged:
+            pile = grasps.plan["pile"][ended.index]
+            outcome.update(evaluate(self.model, ended.data, self.layout, self.config, self.pile_outside[pile]))
+        return outcome
 
     def replay(self, grasp_id: int, with_data: bool = False):
         """Re-simulates one grasp alone on native and returns its row (and its final MjData).
@@ -132,9 +172,8 @@ class GraspEngine:
         mujoco.batch is bit-identical to one MjData per simulation at any thread
         count, so this reproduces the grasp as any batch on native ran it.
         """
-        engine = copy.copy(self)  # shares the compiled model and the piles
-        engine.backend, engine.batch_size, engine.nthread, engine._mjx = "native", 1, 1, None
         final = []
         keep = lambda outcome, data: final.append(None if data is None else copy.copy(data))
-        row = {k: v[0] for k, v in engine.run([grasp_id], on_done=keep).items()}
+        alone = self._make_backend("native", batch_size=1, nthread=1)
+        row = {k: v[0] for k, v in self.run([grasp_id], on_done=keep, physics=alone).items()}
         return (row, final[0]) if with_data else row

@@ -4,8 +4,8 @@ One compiled function per scene configuration runs a whole batch of grasps for a
 fixed number of ticks (the longest any grasp of the scene can take); a grasp
 that has ended (at t_end, or early once its outcome is decided) is frozen, so
 it runs for exactly as many ticks as on `native`. The
-final states come back to the host and are evaluated by the same numpy code as
-on `native`, after an mj_forward in MuJoCo C. Batches are sharded over all JAX
+final states come back to the host, where MuJoCo C's mj_forward completes them for the
+engine's evaluation, as on `native`. Batches are sharded over all JAX
 devices where there are several.
 
 Two MJX implementations: `jax` (MJX-JAX, every candidate contact pair gets
@@ -14,7 +14,9 @@ with dynamic contacts, sized per world from the piles' own contact counts; a
 world that overflows those sizes is flagged as diverged, never trusted).
 """
 
+import functools
 import time
+from typing import Iterator, NamedTuple
 
 import jax
 import jax.numpy as jp
@@ -25,13 +27,9 @@ from mujoco import mjx
 
 from mogx.models.scene import cache_dir
 from mogx.rollout import policy
-from mogx.rollout.evaluate import evaluate
-from mogx.rollout.scene_state import clearance
-
-
-def _diverged(d) -> jax.Array:
-    bad = lambda a: ~jp.isfinite(a).all() | (jp.abs(jp.nan_to_num(a)) > 1e10).any()
-    return bad(d.qpos) | bad(d.qvel) | bad(d.qacc)
+from mogx.rollout.backend import Ended, Grasps
+from mogx.rollout.config import GraspConfig
+from mogx.rollout.scene_state import SceneLayout, clearance, diverged
 
 
 def _overflowed(d) -> jax.Array:
@@ -57,12 +55,12 @@ WARP_CONTACT_MARGIN = 2.0
 WARP_EXTRA_CONTACTS = 64
 
 
-def warp_sizes(engine) -> tuple[int, int]:
-    """(contacts, constraint rows) per world for MJX-Warp, from the engine's settled piles in MuJoCo C
+def warp_sizes(model: mujoco.MjModel, piles: np.ndarray) -> tuple[int, int]:
+    """(contacts, constraint rows) per world for MJX-Warp, from the settled piles (qpos rows) in MuJoCo C
     (the hand is parked above them, as when a grasp starts)."""
-    model, data = engine.model, mujoco.MjData(engine.model)
+    data = mujoco.MjData(model)
     most_contacts, most_rows = 0, 0
-    for pile in engine.piles:
+    for pile in piles:
         data.qpos[:] = pile
         mujoco.mj_forward(model, data)
         most_contacts, most_rows = max(most_contacts, data.ncon), max(most_rows, data.nefc)
@@ -78,21 +76,87 @@ def _rows_per_contact(model: mujoco.MjModel) -> int:
     return 2 * (condim - 1) if model.opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL else condim
 
 
-class MjxRunner:
-    def __init__(self, engine, impl: str = "jax"):
+class TickState(NamedTuple):
+    """The scan's carry: one world's MJX data and what its grasp has done so far."""
+    data: mjx.Data
+    joints_before: jax.Array  # the hand joints when the closing stopped
+    diverged: jax.Array
+    over: jax.Array  # ended early: its outcome is decided
+    n_ticks: jax.Array  # ticks simulated
+
+
+class World(NamedTuple):
+    """One grasp's inputs to the rollout (the Grasps' rows, as JAX arrays)."""
+    qpos0: jax.Array
+    ctrl0: jax.Array
+    wrist: jax.Array  # (n_ticks, 4)
+    fingers: jax.Array  # (n_ticks, 3)
+    spread_rad: jax.Array
+    t_close_end: jax.Array
+    t_end: jax.Array
+
+
+class Final(NamedTuple):
+    """What comes back to the host of one world."""
+    qpos: jax.Array
+    qvel: jax.Array
+    ctrl: jax.Array
+    joints_before: jax.Array
+    diverged: jax.Array
+    n_ticks: jax.Array
+
+
+# the state a grasp that has ended keeps; the rest of Data is derived from it by the next step
+# (MJX-Warp shares contact arrays across worlds, so Data itself is never merged)
+FROZEN_FIELDS = ("qpos", "qvel", "act", "ctrl", "qacc_warmstart", "time")
+
+
+def rollout_one(model: mujoco.MjModel, layout: SceneLayout, config: GraspConfig, n_ticks: int, mx: mjx.Model,
+                d0: mjx.Data, world: World) -> Final:
+    """One grasp for n_ticks control ticks; it is frozen once it has ended, so it runs as many ticks as on
+    native. `model`, `layout`, `config` and `n_ticks` are bound before jit (functools.partial)."""
+    hand_qpos = jp.asarray(layout.hand_qpos)
+
+    def substep(d, _):
+        return mjx.step(mx, d), None
+
+    def tick(state: TickState, t) -> tuple[TickState, None]:
+        d = state.data
+        ctrl = d.ctrl.at[layout.wrist_ctrl].set(world.wrist[t]).at[layout.finger_ctrl].set(world.fingers[t])
+        ctrl = ctrl.at[layout.spread_ctrl].set(world.spread_rad)
+        stepped, _ = jax.lax.scan(substep, d.replace(ctrl=ctrl), None, length=config.substeps)
+        active = (t < world.t_end) & ~state.diverged & ~state.over
+        bad = state.diverged | (active & (diverged(stepped.qpos, stepped.qvel, stepped.qacc, xp=jp)
+                                          | _overflowed(stepped)))
+        d = stepped.replace(**{f: jp.where(active, getattr(stepped, f), getattr(d, f)) for f in FROZEN_FIELDS})
+        before = jp.where(active & (t == world.t_close_end - 1), d.qpos[hand_qpos], state.joints_before)
+        decided = policy.outcome_decided(config.early_end, world.t_close_end, t + 1,
+                                         *clearance(layout, model, stepped.geom_xpos[:, 2],
+                                                    stepped.geom_xmat.reshape(-1, 9), stepped.qvel))
+        return TickState(d, before, bad, state.over | (active & decided), state.n_ticks + active), None
+
+    d = d0.replace(qpos=world.qpos0, ctrl=world.ctrl0)
+    start = TickState(d, jp.zeros(len(layout.hand_qpos), d.qpos.dtype), jp.asarray(False), jp.asarray(False),
+                      jp.asarray(0))
+    end, _ = jax.lax.scan(tick, start, jp.arange(n_ticks))
+    return Final(end.data.qpos, end.data.qvel, end.data.ctrl, end.joints_before, end.diverged, end.n_ticks)
+
+
+class MjxBackend:
+    def __init__(self, model: mujoco.MjModel, layout: SceneLayout, config: GraspConfig, batch_size: int,
+                 n_ticks: int, piles: np.ndarray, impl: str = "jax"):
         if impl not in IMPLS:
             raise ValueError(f"unknown MJX implementation {impl!r}; valid: {', '.join(IMPLS)}")
         use_compilation_cache()
-        self.engine, self.impl = engine, impl
-        layout, config = engine.layout, engine.config
-        self.mx = mjx.put_model(engine.model, impl=impl)
-        self.n_ticks = policy.max_ticks(config, layout.tip_below_wrist_m, layout.rim_z, engine.pile_top)
-        self.warp_sizes = warp_sizes(engine) if impl == "warp" else None
+        self.model, self.batch_size, self.n_ticks, self.impl = model, batch_size, n_ticks, impl
+        self.mx = mjx.put_model(model, impl=impl)
+        self.warp_sizes = warp_sizes(model, piles) if impl == "warp" else None
         self._d0 = {}
         devices = jax.devices()
         self.sharding = NamedSharding(Mesh(np.array(devices), ("batch",)), PartitionSpec("batch")) \
             if len(devices) > 1 else None
-        self._rollout = jax.jit(jax.vmap(self._rollout_one, in_axes=(None, None, 0, 0, 0, 0, 0)))
+        one = functools.partial(rollout_one, model, layout, config, n_ticks)
+        self._rollout = jax.jit(jax.vmap(one, in_axes=(None, None, 0)))
 
     def d0(self, width: int):
         """Fresh MJX data for a batch of `width` worlds: MJX-Warp sizes its contacts for all of them,
@@ -101,94 +165,46 @@ class MjxRunner:
         if key not in self._d0:
             if self.impl == "warp":
                 contacts, rows = self.warp_sizes
-                self._d0[key] = mjx.make_data(self.engine.model, impl="warp", naconmax=width * contacts, njmax=rows)
+                self._d0[key] = mjx.make_data(self.model, impl="warp", naconmax=width * contacts, njmax=rows)
             else:
-                self._d0[key] = mjx.make_data(self.engine.model)
+                self._d0[key] = mjx.make_data(self.model)
         return self._d0[key]
 
-    def _rollout_one(self, mx, d0, qpos0, ctrl0, key, plan, schedule):
-        layout, config = self.engine.layout, self.engine.config
-        hand_qpos = jp.asarray(layout.hand_qpos)
-        # the state a grasp that has ended keeps; the rest of Data is derived from it by the next
-        # step (MJX-Warp shares contact arrays across worlds, so Data itself is never merged)
-        state_fields = ("qpos", "qvel", "act", "ctrl", "qacc_warmstart", "time")
-
-        def substep(d, _):
-            return mjx.step(mx, d), None
-
-        def tick(carry, t):
-            d, target, before, bad, over, ticks = carry
-            wrist, spread, target = policy.tick_controls(config, key, plan, schedule, t, target)
-            ctrl = d.ctrl.at[layout.wrist_ctrl].set(wrist).at[layout.finger_ctrl].set(target)
-            ctrl = ctrl.at[layout.spread_ctrl].set(spread)
-            stepped, _ = jax.lax.scan(substep, d.replace(ctrl=ctrl), None, length=config.substeps)
-            active = (t < schedule.t_end) & ~bad & ~over
-            bad = bad | (active & (_diverged(stepped) | _overflowed(stepped)))
-            d = stepped.replace(**{f: jp.where(active, getattr(stepped, f), getattr(d, f)) for f in state_fields})
-            ticks = ticks + active
-            before = jp.where(active & (t == schedule.t_close_end - 1), d.qpos[hand_qpos], before)
-            decided = policy.outcome_decided(config, schedule.t_close_end, t + 1,
-                                             *clearance(layout, self.engine.model, stepped.geom_xpos[:, 2],
-                                                       stepped.geom_xmat.reshape(-1, 9), stepped.qvel))
-            over = over | (active & decided)
-            return (d, target, before, bad, over, ticks), None
-
-        d = d0.replace(qpos=qpos0, ctrl=ctrl0)
-        init = (d, jp.full(3, config.preshape_rad, d.qpos.dtype), jp.zeros(len(layout.hand_qpos), d.qpos.dtype),
-                jp.asarray(False), jp.asarray(False), jp.asarray(0))
-        (d, target, before, bad, _, ticks), _ = jax.lax.scan(tick, init, jp.arange(self.n_ticks))
-        return (d.qpos, d.qvel, d.ctrl), target, before, bad, ticks
-
-    def _width(self, batch_size: int, n: int) -> int:
+    def _width(self, n: int) -> int:
         n_dev = len(jax.devices())
-        return -(-min(batch_size, n) // n_dev) * n_dev  # a multiple of the device count
+        return -(-min(self.batch_size, n) // n_dev) * n_dev  # a multiple of the device count
 
-    def _batch_args(self, planned, idx: np.ndarray) -> tuple:
-        """The rollout's inputs for the grasps at idx (indices into the planned arrays), after the model."""
-        keys, plan, schedule = planned
-        d0 = self.d0(len(idx))
-        states = [self.engine.initial_state(int(g), plan, schedule) for g in idx]
-        qpos0 = jp.asarray(np.stack([s[0] for s in states]), d0.qpos.dtype)
-        ctrl0 = jp.asarray(np.stack([s[1] for s in states]), d0.ctrl.dtype)
-        args = (qpos0, ctrl0, jp.asarray(keys[idx]), policy.GraspPlan(**{f: v[idx] for f, v in plan.items()}),
-                policy.Schedule(**{f: v[idx] for f, v in schedule.items()}))
-        return (d0, *(jax.device_put(args, self.sharding) if self.sharding is not None else args))
+    def _worlds(self, grasps: Grasps, idx: np.ndarray, d0) -> World:
+        """The rollout's inputs for the grasps at idx (indices into the grasps)."""
+        s = grasps.schedule
+        world = World(jp.asarray(grasps.qpos0[idx], d0.qpos.dtype), jp.asarray(grasps.ctrl0[idx], d0.ctrl.dtype),
+                      jp.asarray(grasps.wrist[idx, :self.n_ticks]), jp.asarray(grasps.fingers[idx, :self.n_ticks]),
+                      jp.asarray(grasps.plan["spread_rad"][idx]), jp.asarray(s["t_close_end"][idx]),
+                      jp.asarray(s["t_end"][idx]))
+        return jax.device_put(world, self.sharding) if self.sharding is not None else world
 
-    def compile_seconds(self, planned, batch_size: int) -> float:
+    def compile_seconds(self, grasps: Grasps) -> float:
         """Traces and compiles (or loads from the persistent cache) the rollout for this batch; runs nothing."""
-        width = self._width(batch_size, len(planned[0]))
-        args = self._batch_args(planned, np.zeros(width, np.int64))
+        width = self._width(len(grasps))
+        d0 = self.d0(width)
+        worlds = self._worlds(grasps, np.zeros(width, np.int64), d0)
         start = time.perf_counter()
-        self._rollout.lower(self.mx, *args).compile()
+        self._rollout.lower(self.mx, d0, worlds).compile()
         return time.perf_counter() - start
 
-    def run(self, planned, batch_size: int, on_done=None) -> list[dict]:
-        """Runs the planned grasps (engine.plan's keys, plan, schedule); one record each, in order."""
-        engine = self.engine
-        model, layout, config = engine.model, engine.layout, engine.config
-        keys, plan, schedule = planned
-        n = len(keys)
-        width = self._width(batch_size, n)
-        records = []
-        data = mujoco.MjData(model)
-        for start in range(0, n, width):
-            real = np.arange(start, min(start + width, n))
+    def rollout(self, grasps: Grasps) -> Iterator[Ended]:
+        n = len(grasps)
+        width = self._width(n)
+        data = mujoco.MjData(self.model)
+        for first in range(0, n, width):
+            real = np.arange(first, min(first + width, n))
             idx = np.concatenate([real, np.full(width - len(real), real[-1])])  # pad: one compiled shape
-            args = self._batch_args(planned, idx)
-            final, target, before, bad, ticks = self._rollout(self.mx, *args)
-            target = np.asarray(target, np.float64)
-            qpos, qvel, ctrl = (np.asarray(a, np.float64) for a in final)
-            before, bad, ticks = np.asarray(before, np.float64), np.asarray(bad), np.asarray(ticks)
-            for i in range(len(real)):
-                g = real[i]
-                record = engine.empty_outcome()  # what a diverged grasp keeps
-                record.update(diverged=bool(bad[i]), joint_angles=before[i], n_ticks=int(ticks[i]),
-                              finger_target_final=target[i])
+            d0 = self.d0(width)
+            end = self._rollout(self.mx, d0, self._worlds(grasps, idx, d0))
+            qpos, qvel, ctrl = (np.asarray(a, np.float64) for a in (end.qpos, end.qvel, end.ctrl))
+            before, bad, ticks = np.asarray(end.joints_before, np.float64), np.asarray(end.diverged), np.asarray(end.n_ticks)
+            for i, g in enumerate(real):
                 if not bad[i]:
                     data.qpos[:], data.qvel[:], data.ctrl[:] = qpos[i], qvel[i], ctrl[i]
-                    mujoco.mj_forward(model, data)
-                    record.update(evaluate(model, data, layout, config, engine.pile_outside[plan["pile"][g]]))
-                records.append(record)
-                if on_done is not None:
-                    on_done(record, None if bad[i] else data)
-        return records
+                    mujoco.mj_forward(self.model, data)
+                yield Ended(int(g), bool(bad[i]), int(ticks[i]), before[i], None if bad[i] else data)

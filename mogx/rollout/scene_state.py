@@ -71,6 +71,11 @@ class SceneLayout:
         return dataclasses.replace(layout, tip_below_wrist_m=_tip_below_wrist(model, layout, preshape_rad))
 
 
+# below the tip sites and the distal joint axes the links reach a half thickness further (the proximal's
+# 10 mm, bh.PROXIMAL_HALF_THICK_M, the thicker), and 2 mm to spare
+TIP_CLEARANCE_M = bh.PROXIMAL_HALF_THICK_M + 0.002
+
+
 def _tip_below_wrist(model, layout: SceneLayout, preshape_rad: float) -> float:
     """Wrist height above the lowest point of the fingers at the preshape, any spread."""
     data = mujoco.MjData(model)
@@ -82,7 +87,7 @@ def _tip_below_wrist(model, layout: SceneLayout, preshape_rad: float) -> float:
         tips = [data.site(n).xpos[2] for n in bh.TIP_SITES]
         distal_axes = [data.xanchor[model.joint(n).id][2] for n in bh.DISTAL_JOINTS]
         lowest = max(lowest, 1.0 - min(tips + distal_axes))
-    return lowest + 0.012  # link thickness below the tip site and axes
+    return lowest + TIP_CLEARANCE_M
 
 
 def set_hand_pose(layout: SceneLayout, qpos: np.ndarray, x, y, z, yaw, spread, flex) -> None:
@@ -123,9 +128,14 @@ def outside_bin(layout: SceneLayout, object_pos: np.ndarray) -> np.ndarray:
     return (np.abs(object_pos[..., :2]) > layout.bin_half_inner_m).any(axis=-1)
 
 
-def diverged(qpos: np.ndarray, qvel: np.ndarray, qacc: np.ndarray) -> np.ndarray:
-    """Per row: non-finite or |x| > 1e10 anywhere in qpos, qvel or qacc."""
-    bad = lambda a: ~np.isfinite(a).all(axis=-1) | (np.abs(np.nan_to_num(a, nan=0.0)) > 1e10).any(axis=-1)
+# MuJoCo's own bound on a state value (mjMAXVAL in mjmodel.h, "maximum value in qpos, qvel, qacc"):
+# past it MuJoCo C warns and resets the simulation
+DIVERGED_LIMIT = 1e10
+
+
+def diverged(qpos, qvel, qacc, xp=np):
+    """Per row: non-finite or past DIVERGED_LIMIT anywhere in qpos, qvel or qacc (numpy, or xp=jax.numpy)."""
+    bad = lambda a: ~xp.isfinite(a).all(axis=-1) | (xp.abs(xp.nan_to_num(a, nan=0.0)) > DIVERGED_LIMIT).any(axis=-1)
     return bad(qpos) | bad(qvel) | bad(qacc)
 
 
