@@ -23,8 +23,9 @@ import numpy as np
 
 from _common import positive_int, positive_ints, save
 from mogx.collect import store as store_module
-from mogx.collect.run import RunConfig, stream_base
+from mogx.collect.run import RunConfig
 from mogx.models.objects import BASIC_SHAPES
+from mogx.models.scene import scene_xml
 from mogx.rollout import record
 from mogx.rollout.config import GraspConfig
 
@@ -38,7 +39,7 @@ def _fill(out: Path, run: RunConfig, counts: list[tuple[int, int]], successes_ev
     maker.out, maker.run = out, run
     templates, parts, next_first = {}, [], {}
     for stream, n in counts:
-        first = next_first.get(stream, stream_base(run.streams[stream]))
+        first = next_first.get(stream, run.resolved[stream].base)
         next_first[stream] = first + n
         rows = record.blank_columns(n, N_OBJECTS, record.NAMES)
         rows["grasp_id"] = first + np.arange(n)
@@ -59,19 +60,23 @@ def _attrs(run: RunConfig) -> dict:
     return store_module.data_set_attrs(run, "native", "benchmark")
 
 
+def _models(run: RunConfig) -> dict:
+    return {stream.name: scene_xml(stream.scene) for stream in run.resolved}
+
+
 def commit_cost(n_parts: int, adds: int) -> dict:
     run = RunConfig(streams=(("sphere", "large"),), attempts=9_000_000, successes=None, max_attempts=None,
                     n_objects=N_OBJECTS, seed=0, grasp=GraspConfig())
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp)
         _fill(out, run, [(0, GRASPS_A_PART)] * n_parts)
-        store = store_module.Store(out, run, _attrs(run))
+        store = store_module.Store(out, run, _attrs(run), _models(run))
         start = time.perf_counter()
         store._pending = True
         store.commit()  # what each part cost before: the whole index rewritten, the state saved
         full_commit = time.perf_counter() - start
         rows = record.blank_columns(GRASPS_A_PART, N_OBJECTS)
-        first = stream_base(run.streams[0]) + n_parts * GRASPS_A_PART
+        first = run.resolved[0].base + n_parts * GRASPS_A_PART
         part = store_module.Part(0, first, GRASPS_A_PART, 0)
         start = time.perf_counter()
         store._write(part, {**rows, "grasp_id": first + np.arange(GRASPS_A_PART)})
@@ -98,7 +103,7 @@ def read_cost(n_rows: int, n_parts: int) -> dict:
         out = Path(tmp)
         _fill(out, run, counts)
         start = time.perf_counter()
-        store_module.Store(out, run, _attrs(run))  # writes the index
+        store_module.Store(out, run, _attrs(run), _models(run))  # writes the index
         index_s = time.perf_counter() - start
         import mogx.dataset
 

@@ -12,6 +12,7 @@ import argparse
 from _common import command_line, positive_int, result_name, save
 from mogx.models.objects import OBJECT_KINDS, check_kind, sizes_of
 from mogx.rollout.settings import kind_configs, parse_settings
+from mogx.runspec import stream_name
 from sweep import run_row
 
 GOAL = 1191  # the paper preset's successes per kind and size (26,200 over 22)
@@ -41,7 +42,7 @@ def main():
     for kind in kinds:
         for size in sizes_of(kind):
             entry = dict(grasps=args.grasps, **run_row(kind, size, settings, args.grasps, args.batch))
-            table[f"{kind}/{size}"] = entry
+            table[stream_name(kind, size)] = entry
             print(f"| {kind} | {size} | {entry['success_rate']:.1%} | {'/'.join(map(str, entry['held_hist']))} | "
                   f"{entry['diverged']} | {entry['thrown_out']} | {entry['grasps_per_s']:.2f} |", flush=True)
             save(args.name, dict(command=command_line("benchmarks/success_by_kind.py"),

@@ -11,9 +11,11 @@ and index.html. docs/types.md gives the labelling rules.
 """
 
 import argparse
+import dataclasses
 import html
 import json
 import os
+import string
 import sys
 from collections import Counter
 from pathlib import Path
@@ -27,14 +29,12 @@ from mogx.analysis import plots
 from mogx.analysis.features import feature_matrix, feature_names, grasp_records
 from mogx.analysis.types import (PAPER_BARRETT_TYPES, PAPER_NAMES, TYPES, UNLABELLED, closest, explain, one_short,
                                  grasp_of, label_all, label_name, primary_type)
+from mogx.errors import UsageError
+from mogx.runspec import stream_name
 
 LABELS_FILE = "labels.h5"
 LABELS_SCHEMA = "mogx-labels/1"
 MAX_HELD_BIN = 6  # the held-count plot's last bin is "6 or more"
-
-
-class UsageError(Exception):
-    """Bad input, reported with exit status 2."""
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -74,8 +74,8 @@ def open_dataset(path) -> mogx_dataset.Dataset:
 
 
 def stream_names(objects: np.ndarray, sizes: np.ndarray) -> np.ndarray:
-    """'kind size' per row."""
-    return np.char.add(np.char.add(objects.astype(str), " "), sizes.astype(str))
+    """Each row's stream name (mogx.runspec.stream_name)."""
+    return np.array([stream_name(kind, size) for kind, size in zip(objects.astype(str), sizes.astype(str))])
 
 
 def stream_table(ds) -> tuple[list[str], np.ndarray, np.ndarray, np.ndarray]:
@@ -142,10 +142,8 @@ def paper_comparison(type_grasps: dict, n_success: int) -> list[dict]:
     return rows
 
 
-def analyze(data_dir, out: Path | None = None, method: str = "kmeans", k: int | None = None, render: int = 3,
-            seed: int = 0, log=print) -> dict:
-    ds = open_dataset(data_dir)
-    out = Path(out) if out is not None else ds.path.parent / "report"
+def _check(ds, method: str, k: int | None, render: int, seed: int) -> np.ndarray:
+    """The successful rows to analyse, once every argument is checked (UsageError otherwise)."""
     if method not in clustering.METHODS:
         raise UsageError(f"unknown --method {method!r}; valid methods: {', '.join(clustering.METHODS)}")
     if render < 0:
@@ -166,18 +164,26 @@ def analyze(data_dir, out: Path | None = None, method: str = "kmeans", k: int | 
     if len(rows) < clustering.MIN_GRASPS:
         raise UsageError(f"{ds.path} holds {len(rows)} successful grasps; clustering needs at least "
                          f"{clustering.MIN_GRASPS}: collect more (python -m mogx.collect --attempts N)")
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as error:
-        raise UsageError(f"cannot write to --out {out}: {error.strerror}") from None
-    log(f"{len(rows)} successful grasps of {len(ds)} attempts")
-    records = grasp_records(ds, rows)
-    features = feature_matrix(records)
+    return rows
+
+
+@dataclasses.dataclass
+class Labels:
+    """The rules' reading of the successes."""
+    counts: np.ndarray  # (grasps, len(TYPES)) type counts
+    names: list  # each grasp's label
+    primary: list  # each grasp's primary type
+    closest: dict  # unlabelled grasp id -> its closest type and the conditions that failed
+    one_short: dict  # type -> Counter of the one failed condition, over the grasps one short of it
+
+    @property
+    def has(self) -> np.ndarray:
+        return self.counts > 0
+
+
+def label(records: dict) -> Labels:
     counts = label_all(records)
-    forces = "hand_force_n" in records
-    if not forces:
-        log(f"schema {ds.version}: no contact forces; every touch counts as a press (re-collect for schema 2)")
-    grasps = [grasp_of(records, i) for i in range(len(rows))]
+    grasps = [grasp_of(records, i) for i in range(len(records["grasp_id"]))]
     closest_types = {}
     for i in np.flatnonzero(~counts.any(1)):
         name, failed = closest(grasps[i])
@@ -186,132 +192,155 @@ def analyze(data_dir, out: Path | None = None, method: str = "kmeans", k: int | 
     for g in grasps:
         for name, condition in one_short(g).items():
             short[name][condition] += 1
-    try:
-        result = clustering.cluster(features, method, k, seed)
-    except ValueError as error:
-        raise UsageError(str(error)) from None
-    log(f"{method}: {result.k} clusters, stability (ARI over refits) {result.stability_ari:.2f}")
-    labels = [label_name(c) for c in counts]
-    primary = [primary_type(c) for c in counts]
-    write_labels(out / LABELS_FILE, records, counts, labels, primary, result, ds.path)
+    return Labels(counts, [label_name(c) for c in counts], [primary_type(c) for c in counts], closest_types, short)
 
+
+def draw_figures(ds, records, labels: Labels, result: clustering.Clustering, x: np.ndarray, out: Path) -> dict:
+    """The report's plots: title -> file."""
     streams, attempts, successes, hist = stream_table(ds)
-    name = stream_names(records["object"], records["size"])
-    has = counts > 0
+    name, has = stream_names(records["object"], records["size"]), labels.has
     type_share = np.array([has[name == s].mean(0) if (name == s).any() else np.zeros(len(TYPES)) for s in streams])
-    combos = Counter(labels).most_common(20)
     type_grasps = {t: int(has[:, j].sum()) for j, t in enumerate(TYPES)}
     mean_held = {t: float(records["held_count"][has[:, j]].mean()) for j, t in enumerate(TYPES) if has[:, j].any()}
     cluster_ids = sorted(set(result.labels.tolist()))
     present = [t for t in TYPES if type_grasps[t]] + [UNLABELLED]
     table = contingency(result.labels, cluster_ids, has, present)
-    x = clustering.standardise(features)
-    xy = clustering.embed_2d(x)
-
-    figures = {
+    combos = Counter(labels.names).most_common(20)
+    return {
         "Success rate and objects held": plots.success_and_held(streams, attempts, successes, hist,
                                                                 out / "success_held.png"),
         "Types and combinations": plots.type_frequencies(streams, type_share, combos, out / "types.png"),
-        "Feature embedding": plots.embedding(xy, result.labels, primary, out / "embedding.png"),
+        "Feature embedding": plots.embedding(clustering.embed_2d(x), result.labels, labels.primary,
+                                             out / "embedding.png"),
         "Clusters against types": plots.contingency(table, cluster_ids, present, out / "contingency.png"),
         "Taxonomy": plots.taxonomy_tree(type_grasps, mean_held, out / "taxonomy.png"),
     }
-    mismatches, examples = 0, {}
-    if render:
-        log(f"rendering up to {render} grasps per type and per cluster (replayed on native)")
-        by_type = {PAPER_NAMES[t]: np.flatnonzero(has[:, j]) for j, t in enumerate(TYPES)}
-        by_type["unlabelled"] = np.flatnonzero(~has.any(1))
-        by_cluster = {(f"cluster {c}" if c >= 0 else "noise"): np.flatnonzero(result.labels == c) for c in cluster_ids}
-        from mogx.analysis.render import Replayer
-        from mogx.models.render import save_png
 
-        replayer = Replayer(ds.config)  # shared: a grasp typical of a type and of a cluster is replayed once
-        mismatches += render_examples(replayer, records, x, by_type, render, out / "grid_types.png")
-        for j, t in enumerate(TYPES):  # one typical example per type for the table against the paper
-            members = np.flatnonzero(has[:, j])
-            if len(members):
-                i = clustering.typical(x, members, 1)[0]
-                image, _ = replayer.render(records["object"][i], records["size"][i], records["grasp_id"][i],
-                                           records["held_mask"][i])
-                save_png(image, out / f"example_{t}.png")
-                examples[t] = dict(file=f"example_{t}.png", grasp_id=int(records["grasp_id"][i]))
-        mismatches += render_examples(replayer, records, x, by_cluster, render, out / "grid_clusters.png")
-        figures["Typical grasps per type"] = out / "grid_types.png"
-        figures["Typical grasps per cluster"] = out / "grid_clusters.png"
 
-    summary = dict(dataset=str(ds.path), attempts=int(len(ds)), successes=int(len(rows)),
-                   streams=[dict(stream=s, attempts=int(a), successes=int(n), held_hist=h.tolist())
-                            for s, a, n, h in zip(streams, attempts, successes, hist)],
-                   clustering=dict(method=method, k=result.k, k_silhouette=result.k_scores,
-                                   stability_ari=result.stability_ari, seed=seed),
-                   types=type_grasps, combinations=dict(combos), unlabelled=int((~has.any(1)).sum()),
-                   paper=paper_comparison(type_grasps, len(rows)), replay_mismatches=mismatches,
-                   examples=examples, forces=forces, schema_version=ds.version,
-                   unlabelled_closest=closest_types,
-                   closest_counts=dict(Counter(c["closest"] for c in closest_types.values()).most_common()),
-                   one_short={t: dict(c.most_common()) for t, c in short.items()},
-                   features=feature_names())
+def render_grasps(ds, records, labels: Labels, result: clustering.Clustering, x: np.ndarray, n: int,
+                  out: Path) -> tuple[dict, dict, int]:
+    """Typical grasps per type and per cluster, replayed and drawn: (figures, each type's example,
+    replays that did not hold the recorded objects)."""
+    from mogx.analysis.render import Replayer
+    from mogx.models.render import save_png
+
+    has = labels.has
+    by_type = {PAPER_NAMES[t]: np.flatnonzero(has[:, j]) for j, t in enumerate(TYPES)}
+    by_type["unlabelled"] = np.flatnonzero(~has.any(1))
+    cluster_ids = sorted(set(result.labels.tolist()))
+    by_cluster = {(f"cluster {c}" if c >= 0 else "noise"): np.flatnonzero(result.labels == c) for c in cluster_ids}
+    replayer = Replayer(ds.config)  # shared: a grasp typical of a type and of a cluster is replayed once
+    mismatches = render_examples(replayer, records, x, by_type, n, out / "grid_types.png")
+    examples = {}
+    for j, t in enumerate(TYPES):  # one typical example per type for the table against the paper
+        members = np.flatnonzero(has[:, j])
+        if len(members):
+            i = clustering.typical(x, members, 1)[0]
+            image, _ = replayer.render(records["object"][i], records["size"][i], records["grasp_id"][i],
+                                       records["held_mask"][i])
+            save_png(image, out / f"example_{t}.png")
+            examples[t] = dict(file=f"example_{t}.png", grasp_id=int(records["grasp_id"][i]))
+    mismatches += render_examples(replayer, records, x, by_cluster, n, out / "grid_clusters.png")
+    figures = {"Typical grasps per type": out / "grid_types.png", "Typical grasps per cluster": out / "grid_clusters.png"}
+    return figures, examples, mismatches
+
+
+def summarise(ds, rows, labels: Labels, result: clustering.Clustering, examples: dict, mismatches: int,
+              forces: bool) -> dict:
+    """summary.json: what the report shows, as plain JSON."""
+    streams, attempts, successes, hist = stream_table(ds)
+    has = labels.has
+    type_grasps = {t: int(has[:, j].sum()) for j, t in enumerate(TYPES)}
+    return dict(dataset=str(ds.path), attempts=int(len(ds)), successes=int(len(rows)),
+                streams=[dict(stream=s, attempts=int(a), successes=int(n), held_hist=h.tolist())
+                         for s, a, n, h in zip(streams, attempts, successes, hist)],
+                clustering=dict(method=result.method, k=result.k, k_silhouette=result.k_scores,
+                                stability_ari=result.stability_ari, seed=result.seed),
+                types=type_grasps, combinations=dict(Counter(labels.names).most_common(20)),
+                unlabelled=int((~has.any(1)).sum()), paper=paper_comparison(type_grasps, len(rows)),
+                replay_mismatches=mismatches, examples=examples, forces=forces, schema_version=ds.version,
+                unlabelled_closest=labels.closest,
+                closest_counts=dict(Counter(c["closest"] for c in labels.closest.values()).most_common()),
+                one_short={t: dict(c.most_common()) for t, c in labels.one_short.items()},
+                features=feature_names())
+
+
+def analyze(data_dir, out: Path | None = None, method: str = "kmeans", k: int | None = None, render: int = 3,
+            seed: int = 0, log=print) -> dict:
+    """The report of a data set in `out` (default DIR/report): labels.h5, summary.json, plots, renders and
+    index.html. Every argument is checked before anything is written."""
+    with open_dataset(data_dir) as ds:
+        out = Path(out) if out is not None else ds.path.parent / "report"
+        rows = _check(ds, method, k, render, seed)
+        log(f"{len(rows)} successful grasps of {len(ds)} attempts")
+        records = grasp_records(ds, rows)
+        features = feature_matrix(records)
+        try:
+            result = clustering.cluster(features, method, k, seed)
+        except ValueError as error:
+            raise UsageError(str(error)) from None
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+        except OSError as error:
+            raise UsageError(f"cannot write to --out {out}: {error.strerror}") from None
+        forces = "hand_force_n" in records
+        if not forces:
+            log(f"schema {ds.version}: no contact forces; every touch counts as a press (re-collect for schema 2)")
+        labels = label(records)
+        log(f"{method}: {result.k} clusters, stability (ARI over refits) {result.stability_ari:.2f}")
+        write_labels(out / LABELS_FILE, records, labels.counts, labels.names, labels.primary, result, ds.path)
+        x = clustering.standardise(features)
+        figures = draw_figures(ds, records, labels, result, x, out)
+        examples, mismatches = {}, 0
+        if render:
+            log(f"rendering up to {render} grasps per type and per cluster (replayed on native)")
+            grids, examples, mismatches = render_grasps(ds, records, labels, result, x, render, out)
+            figures.update(grids)
+        summary = summarise(ds, rows, labels, result, examples, mismatches, forces)
     (out / "summary.json").write_text(json.dumps(summary, indent=1))
-    (out / "index.html").write_text(_html(summary, figures, out))
-    ds.close()
+    (out / "index.html").write_text(report_page(summary, figures, out))
     log(f"report: {out / 'index.html'}")
     return summary
 
 
-def _html(summary: dict, figures: dict, out: Path) -> str:
+PAGE = string.Template((Path(__file__).parent / "analysis" / "report.html").read_text())
+
+
+def report_page(summary: dict, figures: dict, out: Path) -> str:
+    """index.html from the page template (mogx/analysis/report.html) and the summary."""
     e = html.escape
     rows = "".join(f"<tr><td>{e(s['stream'])}</td><td>{s['attempts']}</td><td>{s['successes']}</td>"
                    f"<td>{s['successes'] / max(s['attempts'], 1):.1%}</td><td>{e(str(s['held_hist']))}</td></tr>"
                    for s in summary["streams"])
+
     def example(t):
         x = summary["examples"].get(t)
         return f"<img src='{e(x['file'])}' width='360'><br>#{x['grasp_id']}" if x else "(none)"
 
-    paper = "".join(f"<tr><td>{e(p['name'])}</td><td>{'example' if p['paper_barrett'] else 'N/A'}</td>"
-                    f"<td>{p['grasps']}</td><td>{p['share']:.1%}</td><td>{example(p['type'])}</td>"
-                    f"<td>{e(p['verdict'])}</td></tr>" for p in summary["paper"])
-    near = ", ".join(f"{e(k)} {n}" for k, n in summary["closest_counts"].items()) or "none"
-    forces = ("" if summary["forces"] else f" This data set (schema {summary['schema_version']}) has no contact "
-              "forces: every touch counted as a press, so the function types are read from touches only.")
-    combos = "".join(f"<tr><td>{e(c)}</td><td>{n}</td></tr>" for c, n in summary["combinations"].items())
-    unlabelled = "".join(f"<tr><td>#{g}</td><td>{e(PAPER_NAMES[c['closest']])}</td><td>{e('; '.join(c['failed']))}</td></tr>"
-                         for g, c in list(summary["unlabelled_closest"].items())[:30])
     def short_row(p):
         failed = summary["one_short"][p["type"]]
         top = "; ".join(f"{condition} ({n})" for condition, n in list(failed.items())[:3])
         return f"<tr><td>{e(p['name'])}</td><td>{p['grasps']}</td><td>{sum(failed.values())}</td><td>{e(top)}</td></tr>"
 
-    one_short = "".join(short_row(p) for p in summary["paper"])
+    paper = "".join(f"<tr><td>{e(p['name'])}</td><td>{'example' if p['paper_barrett'] else 'N/A'}</td>"
+                    f"<td>{p['grasps']}</td><td>{p['share']:.1%}</td><td>{example(p['type'])}</td>"
+                    f"<td>{e(p['verdict'])}</td></tr>" for p in summary["paper"])
+    forces = ("" if summary["forces"] else f" This data set (schema {summary['schema_version']}) has no contact "
+              "forces: every touch counted as a press, so the function types are read from touches only.")
     c = summary["clustering"]
-    found = sum(1 for p in summary["paper"] if p["grasps"])
-    pictures = "".join(f"<h3>{e(title)}</h3><img src='{e(os.path.relpath(path, out))}' style='max-width:100%'>"
-                       for title, path in figures.items())
-    return f"""<!doctype html><html><head><meta charset="utf-8"><title>mogx report</title>
-<style>body{{font-family:sans-serif;max-width:1200px;margin:auto}} td,th{{padding:2px 8px;border-bottom:1px solid #ddd}}</style>
-</head><body><h1>mogx report</h1>
-<p>Data set <code>{e(summary['dataset'])}</code>: {summary['attempts']} attempts, {summary['successes']} successes
-(two or more objects held). Types by the rules of docs/types.md; {summary['unlabelled']} successes fit no rule
-(unlabelled; the closest type of each: {near}).{forces} Clustering: {e(c['method'])}, {c['k']} clusters, stability {c['stability_ari']:.2f}
-(mean adjusted Rand index over refits on 90 % subsamples). Replays that did not reproduce the held set:
-{summary['replay_mismatches']}.</p>
-<h2>Per kind and size</h2><table><tr><th>object</th><th>attempts</th><th>successes</th><th>rate</th>
-<th>held 0, 1, ... 6+</th></tr>{rows}</table>
-<h2>Against the paper</h2><p>The paper's Table "Grasp types", row "Barrett hand examples": an example of 8 of
-the 12 types, N/A for inverse basket, max, finger-finger clip and multi-finger pinch. Here {found} of the 12 appear.
-Examples: the grasp of each type nearest its mean in the standardised features, from below, the side and the front
-(held objects red, the hand translucent).</p>
-<table><tr><th>type</th><th>paper, Barrett</th><th>grasps</th><th>share of successes</th><th>typical example</th>
-<th></th></tr>{paper}</table>
-<h2>One condition short: what keeps each type from the grasps nearest it</h2><p>Successes that are not a
-type but hold every condition of it except one, and which conditions those are (the commonest three). A rare type
-is rare here for the reason in its row.</p>
-<table><tr><th>type</th><th>grasps of it</th><th>one condition short</th><th>the condition that failed (grasps)</th></tr>
-{one_short}</table>
-<h2>Labels and combinations</h2><table><tr><th>label</th><th>grasps</th></tr>{combos}</table>
-<h2>Unlabelled grasps: the closest type and what failed</h2><p>(the first 30; <code>python -m mogx.analyze DIR
---explain GRASP_ID</code> prints every condition)</p>
-<table><tr><th>grasp</th><th>closest type</th><th>failed conditions</th></tr>{unlabelled}</table>
-<h2>Figures</h2>{pictures}</body></html>"""
+    return PAGE.substitute(
+        dataset=e(summary["dataset"]), attempts=summary["attempts"], successes=summary["successes"],
+        unlabelled=summary["unlabelled"],
+        near=", ".join(f"{e(k)} {n}" for k, n in summary["closest_counts"].items()) or "none",
+        forces=forces, method=e(c["method"]), k=c["k"], stability=f"{c['stability_ari']:.2f}",
+        mismatches=summary["replay_mismatches"], stream_rows=rows, found=sum(1 for p in summary["paper"] if p["grasps"]),
+        paper_rows=paper, one_short_rows="".join(short_row(p) for p in summary["paper"]),
+        combination_rows="".join(f"<tr><td>{e(c)}</td><td>{n}</td></tr>" for c, n in summary["combinations"].items()),
+        unlabelled_rows="".join(f"<tr><td>#{g}</td><td>{e(PAPER_NAMES[c['closest']])}</td>"
+                                f"<td>{e('; '.join(c['failed']))}</td></tr>"
+                                for g, c in list(summary["unlabelled_closest"].items())[:30]),
+        figures="".join(f"<h3>{e(title)}</h3><img src='{e(os.path.relpath(path, out))}' style='max-width:100%'>"
+                        for title, path in figures.items()))
 
 
 def main(argv=None) -> int:

@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 
 import mogx.dataset
-from mogx.collect import command, errors, schedule, shards, store
+from mogx.collect import command, schedule, shards, store
 from mogx.collect.run import RunConfig
+from mogx.errors import UsageError
 from mogx.rollout import record
 from mogx.rollout.config import GraspConfig
 
@@ -89,7 +90,7 @@ def test_successes_goal_stops_at_the_nth_success(tmp_path, monkeypatch):
             return rows
 
     monkeypatch.setattr(shards, "GraspEngine", FakeEngine)
-    monkeypatch.setattr(store, "scene_xml", lambda *a: "<mujoco/>")
+    monkeypatch.setattr(schedule, "scene_xml", lambda *a: "<mujoco/>")
     for batch in (4, 7):
         run = RunConfig(streams=(("sphere", "large"),), attempts=None, successes=3, max_attempts=300,
                         n_objects=10, seed=0, grasp=GraspConfig())
@@ -177,7 +178,7 @@ def test_resuming_on_another_backend_is_refused(reference, tmp_path):
     copy = tmp_path / "copy"
     shutil.copytree(reference, copy, symlinks=True)
     run = command._run_config(command._parser().parse_args([*TINY, "--attempts", "12", "--batch", "4"]))
-    with pytest.raises(errors.UsageError, match="collected on the native backend and this run would use mjx"):
+    with pytest.raises(UsageError, match="collected on the native backend and this run would use mjx"):
         store.prepare_dir(copy, run, overwrite=False, backend="mjx")
     store.prepare_dir(copy, run, overwrite=False, backend="native")  # the same backend resumes
 
@@ -192,8 +193,9 @@ def test_resuming_after_a_change_of_the_scene_defaults_is_refused(reference, tmp
     shutil.copytree(reference, copy, symlinks=True)
     run = command._run_config(command._parser().parse_args([*TINY, "--attempts", "12", "--batch", "4"]))
     store.prepare_dir(copy, run, overwrite=False, backend="native")  # unchanged: it resumes
-    monkeypatch.setitem(objects.BASIC_SIZES_M, "large", 0.04)
-    with pytest.raises(errors.UsageError, match="differs in: scenes"):
+    monkeypatch.setitem(objects.BASIC_SIZES_M, "large", 0.04)  # a later mogx, whose spheres are larger
+    run = command._run_config(command._parser().parse_args([*TINY, "--attempts", "12", "--batch", "4"]))
+    with pytest.raises(UsageError, match="differs in: scenes"):
         store.prepare_dir(copy, run, overwrite=False, backend="native")
 
 
@@ -252,7 +254,7 @@ NARROW = ["--set", "spread_range_rad=0,0.5", "--set", "depth_range_m=0.06,0.07"]
 def test_settings_are_recorded_and_give_the_rows_of_an_engine_with_them(tmp_path):
     import json
 
-    from mogx.collect.run import stream_base
+    from mogx.runspec import stream_base
     from mogx.models.scene import SceneConfig
     from mogx.rollout.engine import GraspEngine
     from mogx.rollout.settings import apply_settings
@@ -267,7 +269,7 @@ def test_settings_are_recorded_and_give_the_rows_of_an_engine_with_them(tmp_path
     grasp, scene = apply_settings(GraspConfig(), SceneConfig("sphere", "large", n_objects=10),
                                   {"spread_range_rad": (0, 0.5), "depth_range_m": (0.06, 0.07)})
     engine = GraspEngine(scene, grasp, seed=3, backend="native")
-    expected = engine.run(stream_base(("sphere", "large")) + np.arange(4))
+    expected = engine.run(stream_base("sphere", "large") + np.arange(4))
     _assert_same_rows({**expected, "object": rows["object"], "size": rows["size"]}, rows)
     # a changed setting on the same DIR is refused, naming what differs, and nothing is touched
     result = _collect("--set", "spread_range_rad=0,0.6", "--attempts", "4", "--out", str(tmp_path), check=False)
@@ -290,8 +292,8 @@ def test_a_bad_setting_exits_2_before_writing_anything(setting, message, tmp_pat
 def test_n_objects_is_the_setting_n_objects():
     parse = lambda *a: command._run_config(command._parser().parse_args(["--attempts", "2", *a]))
     by_flag, by_setting = parse("--n-objects", "12"), parse("--set", "n_objects=12")
-    assert by_flag == by_setting and by_flag.n_objects == 12 and by_flag.digest() == by_setting.digest()
-    assert by_flag.stream_configs("sphere", "large")[1].n_objects == 12
+    assert by_flag == by_setting and by_flag.n_objects == 12 and by_flag.digest == by_setting.digest
+    assert by_flag.resolved[0].scene.n_objects == 12
     assert parse("--n-objects", "12", "--set", "n_objects=12") == by_flag
     with pytest.raises(ValueError, match="n_objects given twice, as 12 and 20"):  # neither silently wins
         parse("--n-objects", "12", "--set", "n_objects=20")

@@ -58,7 +58,7 @@ class Scrambled(shards.LocalShards):
 @pytest.fixture
 def fake(monkeypatch):
     monkeypatch.setattr(shards, "run_shard", _stand_in_shard)
-    monkeypatch.setattr(store, "scene_xml", lambda *a: "<mujoco/>")
+    monkeypatch.setattr(schedule, "scene_xml", lambda *a: "<mujoco/>")
 
 
 def _run(tmp_path, name, goal: dict, source=None, batch=3):
@@ -372,7 +372,7 @@ def test_progress_shows_each_kinds_rate_and_the_runs_time_to_its_goal(monkeypatc
     shown.attempts_before = shown.successes_before = 0  # as if this run made them: a rate, so an ETA
     shown.update()
     text = out.getvalue()
-    assert "sphere large: attempts 10 successes 2 (20.0%)" in text and "cone small: attempts 0" in text
+    assert "sphere_large: attempts 10 successes 2 (20.0%)" in text and "cone_small: attempts 0" in text
     assert "successes/s" in text and " ETA " in text and "(at most " in text
     quiet = io.StringIO()
     progress.Progress(run, Counts(), quiet=True, out=quiet).update()

@@ -104,12 +104,21 @@ def test_wiggle_circles_the_wrist_target_without_a_jump():
 
 
 def test_a_bin_setting_changes_the_sizes_own_bin():
-    from mogx.models.scene import default_bin
+    from mogx.models.scene import size_bin
 
     _, small = apply_settings(GraspConfig(), SceneConfig("cuboid", "small"), parse_settings(["bin.wall_height_m=0.12"]))
-    assert small.bin_config == dataclasses.replace(default_bin("cuboid", "small"), wall_height_m=0.12) != default_bin("cuboid", "large")
+    assert small.bin_config == dataclasses.replace(size_bin("small"), wall_height_m=0.12) != size_bin("large")
     _, plain = apply_settings(GraspConfig(), SceneConfig("cuboid", "small"), {})
-    assert plain.bin is None and plain.bin_config == default_bin("cuboid", "small")
+    assert plain.bin is None and plain.bin_config == size_bin("small")
+
+
+def test_a_kind_with_a_bin_of_its_own_gets_it_and_a_bin_setting_changes_that_one():
+    from mogx.models.scene import SMALL_BIN
+    from mogx.rollout.settings import kind_configs
+
+    assert kind_configs("bolt", "real")[1].bin_config == SMALL_BIN != SceneConfig("bolt", "real").bin_config
+    _, bolt = kind_configs("bolt", "real", {"bin.wall_height_m": 0.12})
+    assert bolt.bin_config == dataclasses.replace(SMALL_BIN, wall_height_m=0.12)
 
 
 def test_solver_settings_reach_the_compiled_model_and_bad_ones_name_the_choices():
@@ -156,14 +165,15 @@ def test_a_setting_given_twice_needs_one_value():
 
 
 def test_a_kinds_own_settings_reach_its_streams_a_set_overrides_them_and_a_run_replays_as_recorded():
-    """KIND_SETTINGS give a kind and size its own routine (the cones' narrow spread) in every run and
+    """mogx.rollout.kinds gives a kind and size its own routine (the cones' narrow spread) in every run and
     benchmark; a run's --set still wins; and a run's config replays with the kind settings and bins it
     recorded, so that a later change of the tables leaves old data sets replaying as collected."""
     from mogx.collect.command import _parser, _run_config
-    from mogx.collect.run import stream_configs
-    from mogx.rollout.settings import KIND_SETTINGS, kind_configs
+    from mogx.runspec import stream_configs
+    from mogx.rollout.kinds import KIND_TUNING
+    from mogx.rollout.settings import kind_configs
 
-    assert KIND_SETTINGS[("cone", "large")]["spread_range_rad"] == (0.0, 0.5)
+    assert KIND_TUNING[("cone", "large")].settings["spread_range_rad"] == (0.0, 0.5)
     assert kind_configs("cone", "large")[0].spread_range_rad == (0.0, 0.5)
     assert kind_configs("sphere", "large")[0].spread_range_rad == GraspConfig().spread_range_rad
     assert kind_configs("cone", "large", {"spread_range_rad": (0.0, 1.0)})[0].spread_range_rad == (0.0, 1.0)

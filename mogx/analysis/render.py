@@ -16,9 +16,9 @@ import os
 import mujoco
 import numpy as np
 
-from mogx.collect.run import stream_configs
 from mogx.models import barrett_constants as bh
 from mogx.rollout.engine import GraspEngine
+from mogx.runspec import stream_configs
 
 PALM_RGBA = (0.8, 0.8, 0.82, 0.35)
 FINGER_RGBA = {1: (0.55, 0.7, 1.0, 0.4), 2: (0.55, 0.95, 0.6, 0.4), 3: (1.0, 0.75, 0.45, 0.4)}

@@ -14,6 +14,7 @@ conditions and what failed.
 """
 
 import dataclasses
+from typing import NamedTuple
 
 import numpy as np
 
@@ -158,6 +159,14 @@ class Condition:
     measured: str  # the measured value(s) it was read from
 
 
+class ObjectGroup(NamedTuple):
+    """Held objects joined by object-object contacts, and how the hand holds them."""
+    objects: np.ndarray  # object indices
+    touch: "Parts"  # the hand parts any of them touches
+    press: "Parts"  # the hand parts pressing any of them
+    squeezed: bool  # two of them press on each other
+
+
 @dataclasses.dataclass(frozen=True)
 class Grasp:
     """One grasp as the rules read it (all at the moment after the hold)."""
@@ -165,17 +174,17 @@ class Grasp:
     distal_link_rad: np.ndarray  # (3,) each distal link's angle from the palm's plane (Thresholds.upward_from_rad)
     depth_m: np.ndarray  # (objects,) each object's centre below the palm's face (NaN: not held or not recorded)
     stopped: frozenset  # fingers whose motor ran ahead of the link by resistance_lag_rad
-    groups: list  # per group: (object indices, touch Parts, press Parts, objects pressed together)
+    groups: list[ObjectGroup]
     forces: bool  # False for schema-1 data: every touch counts as a press
 
     @property
     def held_count(self) -> int:
-        return sum(len(group[0]) for group in self.groups)
+        return sum(len(group.objects) for group in self.groups)
 
     @property
     def mean_depth_m(self) -> float:
         """Mean depth of the held objects below the palm's face (NaN if unknown)."""
-        objects = np.concatenate([group[0] for group in self.groups]) if self.groups else np.zeros(0, int)
+        objects = np.concatenate([group.objects for group in self.groups]) if self.groups else np.zeros(0, int)
         depths = self.depth_m[objects]
         return float(depths.mean()) if len(depths) and np.isfinite(depths).all() else float("nan")
 
@@ -185,15 +194,15 @@ class Grasp:
 
     @property
     def touch(self) -> Parts:  # parts any held object touches
-        return Parts.union(group[1] for group in self.groups)
+        return Parts.union(group.touch for group in self.groups)
 
     @property
     def press(self) -> Parts:  # parts pressing a held object
-        return Parts.union(group[2] for group in self.groups)
+        return Parts.union(group.press for group in self.groups)
 
     @property
     def squeezed(self) -> bool:  # some two held objects press on each other
-        return any(group[3] for group in self.groups)
+        return any(group.squeezed for group in self.groups)
 
 
 def read_grasp(held_mask, held_contacts, contact_parts, joint_angles, finger_target_final, hand_force_n=None,
@@ -210,7 +219,8 @@ def read_grasp(held_mask, held_contacts, contact_parts, joint_angles, finger_tar
     proximal = joints[PROXIMAL]
     lag = np.asarray(finger_target_final, float) - proximal
     depth = np.full(len(held_mask), np.nan) if held_pose_palm is None else object_depth_m(held_mask, held_pose_palm)
-    groups = [(g, Parts.of(touch[g].any(0)), Parts.of(press[g].any(0)), bool(pressed_together[np.ix_(g, g)].any()))
+    groups = [ObjectGroup(g, Parts.of(touch[g].any(0)), Parts.of(press[g].any(0)),
+                          bool(pressed_together[np.ix_(g, g)].any()))
               for g in object_groups(held_mask, held_contacts)]
     return Grasp(spread_rad=float(joints[SPREAD][0]), distal_link_rad=distal_link_rad(joints), depth_m=depth,
                  stopped=frozenset(k for k, l in zip(bh.FINGERS, lag) if l >= t.resistance_lag_rad),
@@ -245,96 +255,125 @@ def _bent_up(g: Grasp, fingers, t: Thresholds) -> tuple[bool, str]:
     return bool(angles.mean() >= t.upward_from_rad), text
 
 
-def shape_conditions(g: Grasp, t: Thresholds) -> dict[str, list[Condition]]:
-    """Whole-hand types, each as the paper's words and its characteristics table read them."""
+def _spread_conditions(g: Grasp, t: Thresholds) -> dict[str, Condition]:
     spread = f"spread {_deg(g.spread_rad)} ({_abduction(g, t)})"
-    adducted = Condition("loosely adducted", g.spread_rad < t.adducted_below_rad, spread)
-    # a gap between the fingers short of full abduction; on the Barrett F1 and F2 stand 25 mm apart at spread 0
-    partial = Condition("partially abducted (a gap between the fingers)", g.spread_rad < t.fully_abducted_from_rad,
-                        spread)
-    full = Condition("fully abducted (spread as wide as possible)", g.spread_rad >= t.fully_abducted_from_rad, spread)
-    touching = g.touch.fingers
+    return dict(
+        adducted=Condition("loosely adducted", g.spread_rad < t.adducted_below_rad, spread),
+        # a gap between the fingers short of full abduction; on the Barrett F1 and F2 stand 25 mm apart at spread 0
+        partial=Condition("partially abducted (a gap between the fingers)", g.spread_rad < t.fully_abducted_from_rad,
+                          spread),
+        full=Condition("fully abducted (spread as wide as possible)", g.spread_rad >= t.fully_abducted_from_rad,
+                       spread))
+
+
+def _flexion_conditions(g: Grasp, t: Thresholds) -> dict[str, Condition]:
     # the table's "opposable thumb": a funnel's fingers close towards each other round the objects (the
     # hand has an opposed pair at its spread, up to 120 deg), a cup's objects rest: no two opposed fingers
     # press one between them (on the Barrett F3 faces F1 and F2 at most spreads, and the paper still
     # shows a Barrett cup)
     facing = opposed_pairs(bh.FINGERS, g.spread_rad, t)
-    thumb = Condition("opposable thumb: the hand's fingers close towards each other", bool(facing), f"opposed {facing}")
-    squeezing = sorted({pair for _, _, press, _ in g.groups for pair in opposed_pairs(press.palmar, g.spread_rad, t)})
-    no_thumb = Condition("no opposable thumb: no two opposed fingers press an object between them", not squeezing,
-                         f"pressing opposed {squeezing}")
-    bent, angles = _bent_up(g, touching, t)
-    small = Condition("small flexion: the touching fingers' distal links not bent upward", not bent,
-                      f"distal links {angles}")
+    squeezing = sorted({pair for group in g.groups for pair in opposed_pairs(group.press.palmar, g.spread_rad, t)})
+    bent, angles = _bent_up(g, g.touch.fingers, t)
     # the cup's words are "All fingers are bending upward": the hand's three, not only those the objects touch
     # (objects on one curled finger beside two others curled as far still lie in a cup)
     all_bent, all_angles = _bent_up(g, (), t)
-    large = Condition("large flexion: all fingers' distal links bend upward", all_bent and bool(touching),
-                      f"distal links {all_angles}")
+    return dict(
+        thumb=Condition("opposable thumb: the hand's fingers close towards each other", bool(facing),
+                        f"opposed {facing}"),
+        no_thumb=Condition("no opposable thumb: no two opposed fingers press an object between them", not squeezing,
+                           f"pressing opposed {squeezing}"),
+        small=Condition("small flexion: the touching fingers' distal links not bent upward", not bent,
+                        f"distal links {angles}"),
+        large=Condition("large flexion: all fingers' distal links bend upward", all_bent and bool(g.touch.fingers),
+                        f"distal links {all_angles}"),
+        resistance=Condition("resistance-based flexion: at least two fingers stopped by the objects or pressing them",
+                             len(g.stopped | g.press.palmar) >= 2,
+                             f"stopped {sorted(g.stopped)}, pressing {sorted(g.press.palmar)}"))
+
+
+def _contact_conditions(g: Grasp) -> dict[str, Condition]:
+    palmar = f"palmar faces of {sorted(g.touch.palmar)}"
+    return dict(
+        palm=Condition("palm contact", g.touch.palm, f"palm touched: {g.touch.palm}"),
+        # a funnel's wide end is the palm: objects filling it may touch the palm, none is held against it
+        palm_free=Condition("finger contact (the palm holds nothing: no press on it)", not g.press.palm,
+                            f"palm pressing: {g.press.palm}"),
+        no_palm=Condition("finger contact only (no palm)", not g.touch.palm, f"palm touched: {g.touch.palm}"),
+        all_fingers=Condition("all fingers touch the objects with palmar faces", len(g.touch.palmar) == 3, palmar),
+        carried=Condition("fingers carry the objects on their palmar faces", len(g.touch.palmar) >= 1, palmar))
+
+
+def _placement_conditions(g: Grasp, t: Thresholds) -> dict[str, Condition]:
     depth = g.mean_depth_m
     where = f"mean depth {depth * 1000:.0f} mm below the palm, a funnel's within {t.funnel_depth_m * 1000:.0f} mm"
-    inside = Condition("the objects lie in the funnel's wide end, near the palm", bool(depth < t.funnel_depth_m), where)
-    on_floor = Condition("the objects lie out on the fingers' curl, far from the palm", bool(depth >= t.funnel_depth_m),
-                         where)
-    palm = Condition("palm contact", g.touch.palm, f"palm touched: {g.touch.palm}")
-    # a funnel's wide end is the palm: objects filling it may touch the palm, none is held against it
-    palm_free = Condition("finger contact (the palm holds nothing: no press on it)", not g.press.palm,
-                          f"palm pressing: {g.press.palm}")
-    no_palm = Condition("finger contact only (no palm)", not g.touch.palm, f"palm touched: {g.touch.palm}")
-    all_fingers = Condition("all fingers touch the objects with palmar faces", len(g.touch.palmar) == 3,
-                            f"palmar faces of {sorted(g.touch.palmar)}")
-    resistance = Condition("resistance-based flexion: at least two fingers stopped by the objects or pressing them",
-                           len(g.stopped | g.press.palmar) >= 2,
-                           f"stopped {sorted(g.stopped)}, pressing {sorted(g.press.palmar)}")
+    squeezed = f"objects pressed together: {g.squeezed}"
+    return dict(
+        inside=Condition("the objects lie in the funnel's wide end, near the palm", bool(depth < t.funnel_depth_m),
+                         where),
+        on_floor=Condition("the objects lie out on the fingers' curl, far from the palm",
+                           bool(depth >= t.funnel_depth_m), where),
+        squeezed=Condition("the objects are squeezed together", g.squeezed, squeezed),
+        # "The objects are squeezed together [in an inverse basket] ... while the objects in the funnel ... could rest"
+        resting=Condition("the objects rest, not squeezed together", not g.squeezed, squeezed),
+        volume=Condition(f"a large volume: at least {t.basket_min_objects} objects",
+                         g.held_count >= t.basket_min_objects, f"{g.held_count} held"))
+
+
+def _track_conditions(g: Grasp, t: Thresholds) -> dict[str, Condition]:
+    facing = opposed_pairs(bh.FINGERS, g.spread_rad, t)
     rails = [(a, b) for a, b in ((1, 2), (1, 3), (2, 3))
              if finger_angle_rad(g.spread_rad, a, b) < t.parallel_below_rad
-             and any({a, b} <= touch.palmar for _, touch, _, _ in g.groups)]
-    on_rails = Condition("objects on two tracks: one object group lies on two fingers closing the same way",
-                         bool(rails), f"rails {rails}")
+             and any({a, b} <= group.touch.palmar for group in g.groups)]
     # tracks need the table's opposable thumb, a third finger that may "block the end of the tracks": with all
     # fingers curled to one side, two of them under the objects are the cup's spoon, not tracks. And the third
     # finger blocks as a wall, its distal link not bent upward: where it curls under the objects as well, "all
     # fingers are bending upward to form a space", the cup (three labellers by the guide read these as cups)
     walls = sorted({k for pair in rails for k in set(bh.FINGERS) - set(pair)
                     if g.distal_link_rad[k - 1] < t.upward_from_rad and any(k in pair_ for pair_ in facing)})
-    blocked = Condition("a third finger faces the tracks as a wall that may block their end (not bent upward)",
-                        bool(walls), f"rails {rails}, opposed {facing}, walls {walls}")
-    off_track = Condition("not on tracks: no two fingers closing the same way under one object group with a third "
-                          "finger facing them as a wall", not (rails and walls), f"rails {rails}, walls {walls}")
-    carried = Condition("fingers carry the objects on their palmar faces", len(g.touch.palmar) >= 1,
-                        f"palmar faces of {sorted(g.touch.palmar)}")
-    squeezed = Condition("the objects are squeezed together", g.squeezed, f"objects pressed together: {g.squeezed}")
-    # "The objects are squeezed together [in an inverse basket] ... while the objects in the funnel ... could rest"
-    resting = Condition("the objects rest, not squeezed together", not g.squeezed, f"objects pressed together: {g.squeezed}")
-    volume = Condition(f"a large volume: at least {t.basket_min_objects} objects", g.held_count >= t.basket_min_objects,
-                       f"{g.held_count} held")
-    # the table's "partially abducted" is not asked of a cup: every Barrett spread leaves a gap of 25 mm or
-    # more between neighbouring fingers, and its full spread is where the fingers stand on one side, the
-    # cup's "no opposable thumb" (docs/types.md).
-    # Nor are the table's opposable thumb and partial abduction asked of a funnel: past 120 deg of spread no
-    # two Barrett fingers close towards each other, and past 150 deg they are fully abducted, yet there the
-    # three labellers read objects near the palm as a funnel (the curled fingers converge to their tips
-    # in the side and front views, the guide's V) and objects out on the curl as a cup, as at every other
-    # spread: past 120 deg the five session-11 sets hold 6 funnels and 8 cups by consensus, and the
-    # depth parts 10 of the 14 as the labellers do, "a cup however deep" (session 11's reading) 8 (docs/types.md).
-    # The table's "small" flexion is not asked of funnels and tracks: a Barrett funnel's fingers converge
-    # with their proximal links past 115 deg, their distal links at 190-220 deg, bent further than any
-    # cup's, and a Barrett's tracks are two side-by-side fingers curled into rails under the objects (every
-    # success on rails has its distal links past 150 deg); where the objects lie tells a funnel from a cup
-    # or tracks by eye, and the rails tell tracks from a cup (docs/types.md)
-    return {
-        "cylindrical": [adducted, resistance, palm, all_fingers],
-        "funnel": [palm_free, inside, resting],
-        "cup": [no_thumb, large, no_palm, carried, on_floor, off_track],
-        "tracks": [thumb, partial, no_palm, on_rails, blocked, on_floor],
-        "inverse_basket": [thumb, partial, small, palm, all_fingers, squeezed, volume],
-        "max": [thumb, full, small, palm, all_fingers],
-    }
+    return dict(
+        on_rails=Condition("objects on two tracks: one object group lies on two fingers closing the same way",
+                           bool(rails), f"rails {rails}"),
+        blocked=Condition("a third finger faces the tracks as a wall that may block their end (not bent upward)",
+                          bool(walls), f"rails {rails}, opposed {facing}, walls {walls}"),
+        off_track=Condition("not on tracks: no two fingers closing the same way under one object group with a third "
+                            "finger facing them as a wall", not (rails and walls), f"rails {rails}, walls {walls}"))
 
 
-def function_conditions(g: Grasp, group: tuple, t: Thresholds) -> dict[str, list[Condition]]:
+# Each whole-hand type's conditions, by the names of the conditions above.
+# The table's "partially abducted" is not asked of a cup: every Barrett spread leaves a gap of 25 mm or
+# more between neighbouring fingers, and its full spread is where the fingers stand on one side, the
+# cup's "no opposable thumb" (docs/types.md).
+# Nor are the table's opposable thumb and partial abduction asked of a funnel: past 120 deg of spread no
+# two Barrett fingers close towards each other, and past 150 deg they are fully abducted, yet there the
+# three labellers read objects near the palm as a funnel (the curled fingers converge to their tips
+# in the side and front views, the guide's V) and objects out on the curl as a cup, as at every other
+# spread: past 120 deg the five reference sets tests/data/reference_labels_s11*.json hold 6 funnels and 8
+# cups by consensus, and the depth parts 10 of the 14 as the labellers do, "a cup however deep" 8 (docs/types.md).
+# The table's "small" flexion is not asked of funnels and tracks: a Barrett funnel's fingers converge
+# with their proximal links past 115 deg, their distal links at 190-220 deg, bent further than any
+# cup's, and a Barrett's tracks are two side-by-side fingers curled into rails under the objects (every
+# success on rails has its distal links past 150 deg); where the objects lie tells a funnel from a cup
+# or tracks by eye, and the rails tell tracks from a cup (docs/types.md)
+SHAPE_TYPE_CONDITIONS = {
+    "cylindrical": ("adducted", "resistance", "palm", "all_fingers"),
+    "funnel": ("palm_free", "inside", "resting"),
+    "cup": ("no_thumb", "large", "no_palm", "carried", "on_floor", "off_track"),
+    "tracks": ("thumb", "partial", "no_palm", "on_rails", "blocked", "on_floor"),
+    "inverse_basket": ("thumb", "partial", "small", "palm", "all_fingers", "squeezed", "volume"),
+    "max": ("thumb", "full", "small", "palm", "all_fingers"),
+}
+
+
+def shape_conditions(g: Grasp, t: Thresholds) -> dict[str, list[Condition]]:
+    """Whole-hand types, each as the paper's words and its characteristics table read them."""
+    conditions = {**_spread_conditions(g, t), **_flexion_conditions(g, t), **_contact_conditions(g),
+                  **_placement_conditions(g, t), **_track_conditions(g, t)}
+    return {name: [conditions[c] for c in names] for name, names in SHAPE_TYPE_CONDITIONS.items()}
+
+
+def function_conditions(g: Grasp, group: ObjectGroup, t: Thresholds) -> dict[str, list[Condition]]:
     """One object group's function types: what presses it, read from the forces."""
-    _, touch, press, _ = group
+    touch, press = group.touch, group.press
     p = f"pressed by {press}" + ("" if g.forces else " (no forces in this data set: touches)")
     no_palm = Condition("the palm does not press it", not press.palm, p)
     tips_only = press.tip - press.link
@@ -367,7 +406,7 @@ def _fits(conditions) -> bool:
     return all(c.held for c in conditions)
 
 
-def function_type(g: Grasp, group: tuple, t: Thresholds) -> str | None:
+def function_type(g: Grasp, group: ObjectGroup, t: Thresholds) -> str | None:
     """The first function type (in TYPES order) that one object group fits, or None."""
     for name, conditions in function_conditions(g, group, t).items():
         if _fits(conditions):
@@ -443,7 +482,7 @@ def explain(g: Grasp, t: Thresholds = Thresholds()) -> str:
     else:
         lines.append("shape types: none to read, a function type holds every group")
     for i, group in enumerate(g.groups):
-        lines.append(f"\ngroup {i}: objects {group[0].tolist()}, touching {group[1]}")
+        lines.append(f"\ngroup {i}: objects {group.objects.tolist()}, touching {group.touch}")
         for name, conditions in function_conditions(g, group, t).items():
             block("  " + PAPER_NAMES[name], conditions)
     counts = grasp_types(g, t)

@@ -24,8 +24,8 @@ import os
 import sys
 from pathlib import Path
 
-from mogx.collect.errors import ShardFailed, UsageError
-from mogx.collect.run import IDS_PER_STREAM, RunConfig
+from mogx.collect.errors import ShardFailed
+from mogx.collect.run import RunConfig
 from mogx.collect.schedule import collect
 from mogx.collect.shards import LocalShards
 from mogx.collect.store import prepare_dir
@@ -34,6 +34,8 @@ from mogx.models.scene import N_OBJECTS_RANGE, SceneConfig, compile_scene
 from mogx.rollout.config import GraspConfig
 from mogx.rollout.engine import BACKENDS, resolve_backend
 from mogx.rollout.settings import apply_settings, kind_configs, parse_settings
+from mogx.errors import UsageError
+from mogx.runspec import IDS_PER_STREAM
 
 PRESETS = {
     "demo": dict(objects=["sphere"], sizes=["large"], attempts=256, successes=None),
@@ -134,7 +136,7 @@ def _settings(args, streams) -> dict:
 
 def _check_memory(run: RunConfig, batch: int) -> None:
     """Refuses a batch whose MjData (one per slot: a persistent mujoco.batch) cannot fit."""
-    model = compile_scene(run.stream_configs(*run.streams[0])[1])
+    model = compile_scene(run.resolved[0].scene)
     need = batch * (model.narena + model.nbuffer)
     available = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_AVPHYS_PAGES")
     if need > 0.8 * available:

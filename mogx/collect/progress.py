@@ -20,9 +20,9 @@ class Progress:
             total = run.attempts * len(run.streams) if run.attempts is not None else None
             self.bars = [tqdm(total=total, initial=self.attempts_before, desc="all", unit="grasp", file=out,
                               position=0)]
-            for i, (kind, size) in enumerate(run.streams):
+            for i, stream in enumerate(run.resolved):
                 self.bars.append(tqdm(total=run.attempts or run.max_attempts, initial=store.attempts(i),
-                                      desc=f"{kind} {size}", unit="grasp", file=out, position=i + 1, leave=False))
+                                      desc=stream.name, unit="grasp", file=out, position=i + 1, leave=False))
 
     def _totals(self) -> tuple[int, int]:
         n = range(len(self.run.streams))
@@ -87,7 +87,7 @@ class Progress:
 
     def log(self) -> None:
         lines = [f"mogx.collect {time.strftime('%H:%M:%S')}: {self.run_line()}"]
-        lines += [f"  {kind} {size}: {self.stream_line(i)}" for i, (kind, size) in enumerate(self.run.streams)]
+        lines += [f"  {stream.name}: {self.stream_line(i)}" for i, stream in enumerate(self.run.resolved)]
         print("\n".join(lines), file=self.out, flush=True)
         self.last_log = time.monotonic()
 

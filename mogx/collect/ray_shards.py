@@ -11,8 +11,9 @@ import re
 import socket
 import warnings
 
-from mogx.collect.errors import ShardFailed, UsageError
+from mogx.collect.errors import ShardFailed
 from mogx.collect.shards import EngineSpec, run_shard
+from mogx.errors import UsageError
 from mogx.rollout.engine import MJX_BACKENDS
 
 INSTALL = "pip install 'mogx[ray]'"

@@ -13,6 +13,8 @@ from mogx.collect.run import RunConfig
 from mogx.collect.shards import EngineSpec, LocalShards, ShardSource
 from mogx.collect.store import Store, data_set_attrs
 from mogx.dataset import FILE_NAME
+from mogx.models.scene import scene_xml
+from mogx.rollout.engine import backend_scene
 
 
 def interleaved_shards(store: Store, chunk: int):
@@ -36,11 +38,11 @@ def interleaved_shards(store: Store, chunk: int):
 def collect(run: RunConfig, out: Path, backend: str, batch: int, quiet: bool, shards: ShardSource | None = None):
     """Runs what DIR still lacks; shards: where they run (LocalShards by default, or ray_shards.RayShards)."""
     shards = shards or LocalShards(backend, batch)
-    store = Store(out, run, data_set_attrs(run, shards.backend, shards.device))  # DIR opens as a data set from here on
-    specs = []
-    for kind, size in run.streams:
-        grasp, scene = run.stream_configs(kind, size)
-        specs.append(EngineSpec(scene, grasp, run.seed, shards.backend, shards.batch, shards.nthread))
+    # the model each stream's grasps run on, as the data set records it
+    models = {s.name: scene_xml(backend_scene(s.scene, shards.backend)) for s in run.resolved}
+    store = Store(out, run, data_set_attrs(run, shards.backend, shards.device), models)  # DIR opens as a data set
+    specs = [EngineSpec(s.scene, s.grasp, run.seed, shards.backend, shards.batch, shards.nthread)
+             for s in run.resolved]
     todo, running = interleaved_shards(store, shards.chunk), {}
     progress = Progress(run, store, quiet)
     try:

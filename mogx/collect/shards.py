@@ -22,7 +22,7 @@ MAX_ENGINES = 32  # engines a process keeps: one for each stream of an interleav
 @dataclasses.dataclass(frozen=True)
 class EngineSpec:
     """What a shard runs on: hashable, so that a process keeps the engine it built."""
-    scene: SceneConfig  # the stream's, from RunConfig.stream_configs
+    scene: SceneConfig  # the stream's (mogx.runspec.Stream)
     grasp: GraspConfig
     seed: int
     backend: str

@@ -24,12 +24,10 @@ import h5py
 import numpy as np
 
 from mogx import __version__
-from mogx.collect.errors import UsageError
-from mogx.collect.run import RunConfig, stream_base
+from mogx.collect.run import RunConfig
 from mogx.dataset import FILE_NAME
-from mogx.models.scene import scene_xml
+from mogx.errors import UsageError
 from mogx.rollout import record
-from mogx.rollout.engine import backend_scene
 from mogx.rollout.record import SCHEMA_VERSION
 
 LAYOUT = 2  # of DIR: parts named by their grasp ids, listed in the run state (1: one per batch, in order)
@@ -55,7 +53,7 @@ def prepare_dir(out: Path, config: RunConfig, overwrite: bool, backend: str = "n
             old = old_config = None
         if old is None:
             refusal = f"{run_file} is not a mogx run file"
-        elif old.get("digest") != config.digest() or old.get("layout") != LAYOUT:
+        elif old.get("digest") != config.digest or old.get("layout") != LAYOUT:
             new = config.as_json()
             diff = [k for k in sorted(set(old_config) | set(new)) if old_config.get(k) != new.get(k)]
             what = f"another config (differs in: {', '.join(diff)})" if diff else "an older mogx (layout 1)"
@@ -75,7 +73,7 @@ def prepare_dir(out: Path, config: RunConfig, overwrite: bool, backend: str = "n
                 path = out / name
                 shutil.rmtree(path) if path.is_dir() else path.unlink(missing_ok=True)
     if not run_file.exists():
-        _atomic_write_text(run_file, json.dumps({"digest": config.digest(), "layout": LAYOUT, "backend": backend,
+        _atomic_write_text(run_file, json.dumps({"digest": config.digest, "layout": LAYOUT, "backend": backend,
                                                  "config": config.as_json()}, indent=1))
 
 
@@ -140,8 +138,9 @@ class Store:
     reach the goal, what lies past it (speculative shards of a --successes run) is cut.
     """
 
-    def __init__(self, out: Path, run: RunConfig, attrs: dict):
-        self.out, self.run, self.attrs, self.models = out, run, attrs, {}
+    def __init__(self, out: Path, run: RunConfig, attrs: dict, models: dict):
+        """models: each stream's name -> the MJCF of the model its grasps run on, for the data set."""
+        self.out, self.run, self.attrs, self.models = out, run, attrs, models
         (out / "parts").mkdir(exist_ok=True)
         self.state = RunState(out)
         self.parts: list[list[Part]] = [[] for _ in run.streams]
@@ -162,8 +161,8 @@ class Store:
         self.commit()
 
     def _path(self, part: Part) -> Path:
-        kind, size = self.run.streams[part.stream]
-        return self.out / "parts" / f"{kind}_{size}_{part.first:010d}-{part.first + part.count - 1:010d}.h5"
+        name = self.run.resolved[part.stream].name
+        return self.out / "parts" / f"{name}_{part.first:010d}-{part.first + part.count - 1:010d}.h5"
 
     def attempts(self, i: int) -> int:
         return sum(p.count for p in self.parts[i])
@@ -178,7 +177,7 @@ class Store:
         """The [start, stop) grasp id ranges of stream i that no part holds, up to its attempt limit."""
         if self.finished(i):
             return []
-        at = stream_base(self.run.streams[i])
+        at = self.run.resolved[i].base
         limit = at + (self.run.attempts or self.run.max_attempts)
         gaps = []
         for p in self.parts[i]:
@@ -225,7 +224,7 @@ class Store:
         if length is None:
             return False
         self._length[i] = length
-        end = stream_base(self.run.streams[i]) + length
+        end = self.run.resolved[i].base + length
         kept = []
         for p in self.parts[i]:
             if p.first + p.count > end > p.first:
@@ -239,7 +238,7 @@ class Store:
 
     def _final_length(self, i: int, parts: list[Part]) -> int | None:
         """Attempts of stream i as a single process would make them, or None while a shard it needs is missing."""
-        run, base = self.run, stream_base(self.run.streams[i])
+        run, base = self.run, self.run.resolved[i].base
         at, successes = base, 0
         for p in parts:
             if p.first != at:
@@ -272,13 +271,9 @@ class Store:
 
     def write_index(self) -> None:
         parts = [p for stream in self.parts for p in stream]
-        for i in sorted({p.stream for p in parts}):
-            kind, size = self.run.streams[i]
-            if f"{kind}_{size}" not in self.models:
-                scene = backend_scene(self.run.stream_configs(kind, size)[1], self.attrs["backend"])
-                self.models[f"{kind}_{size}"] = scene_xml(scene)  # the model the grasps ran on
+        models = {name: self.models[name] for name in {self.run.resolved[p.stream].name for p in parts}}
         write_index(self.out, [(self._path(p), p.count, *self.run.streams[p.stream]) for p in parts], self.attrs,
-                    self.models, self.run.n_objects)
+                    models, self.run.n_objects)
 
 
 def write_index(out: Path, parts: list[tuple[Path, int, str, str]], attrs: dict, models: dict, n_objects: int) -> None:

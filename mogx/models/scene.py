@@ -51,7 +51,7 @@ class BinConfig:
     # so at MuJoCo's default, 1.0, every object meets 1.0 on the bin whatever its own (mogx/models/objects.py),
     # and at SMOOTH_PLASTIC_FRICTION each meets its own. Kept at 1.0: the smooth bin moved the 22 basic kinds
     # and sizes by -18 to +10 points of success over 96 grasps each and put one under 10 % (docs/rollout.md,
-    # "The bin's friction"); the coins get a smooth bowl of their own (KIND_BINS)
+    # "The bin's friction"); the coins get a smooth bowl of their own (mogx.rollout.kinds)
     friction: float = 1.0
 
     def __post_init__(self):
@@ -82,42 +82,15 @@ SMOOTH_PLASTIC_FRICTION = 0.2
 # scaled with them (0.26 m: 0.81 of 0.32 m, as 25 mm is 0.78 of 32 mm) piles them about as deep
 # as 50 large ones (docs/rollout.md, "A bin for the small sizes").
 SMALL_BIN = BinConfig(inner_m=0.26, flat_m=0.08)
-# a bowl for the smallest light objects: the open claw (finger joints 0.10-0.13 m from the palm axis)
+# a bowl for the smallest light objects (mogx.rollout.kinds gives it to the peanuts and coins): the open claw (finger joints 0.10-0.13 m from the palm axis)
 # touches its walls on the way in, as a hand reaching into a bowl does
 BOWL_BIN = BinConfig(inner_m=0.20, flat_m=0.06)
-# Kinds and sizes whose bin is not their size's, each measured on the same grasp ids
-# (docs/rollout.md, "Bins per kind", gives the table and the command).
-KIND_BINS = {
-    # 50 bolts (21 g, an 8 mm shank) spread thin in the large bin: 3.1 % of 96 grasps there, 20.8 % in this one
-    ("bolt", "real"): SMALL_BIN,
-    # strawberries, 25 mm across like the small shapes, spread as thin: 2.1 % of 48 grasps there, 12.5 % here
-    ("strawberry", "real"): SMALL_BIN,
-    # 50 cones and pyramids (0.26 and 0.21-0.33 of a cube's volume) pile half as deep as 50 cubes; with
-    # their narrow spread (rollout.settings.KIND_SETTINGS) 2.1-22.9 % of 48 grasps in the large bin
-    # (sweep_s9_pointed), 12.5-41.7 % here, where the open claw touches the walls at the end of 0-9 of
-    # some 70 ticks (docs/rollout.md)
-    ("cone", "large"): SMALL_BIN,
-    ("square_pyramid", "large"): SMALL_BIN,
-    ("triangular_pyramid", "large"): SMALL_BIN,
-    # 50 peanuts (1.5 g, 13 mm across) lie one layer deep in the small bin, and those inside the closing claw
-    # slip out between its fingers (benchmarks/trace_grasp.py: 9 inside at the closing's start, 0 at its end,
-    # 5 against the fingers' sides): 0 of 48 grasps there with their narrow spread and push
-    # (rollout.settings.KIND_SETTINGS), 30.2 % of 96 in this bowl, where the
-    # claw touches the walls at the end of 25-62 of 69-87 ticks in grasps 0-5 (session 11, docs/rollout.md)
-    ("peanut", "real"): BOWL_BIN,
-    # 50 coins (1.75 mm thick) lie one layer deep in any bin whose floor holds them. In a smooth plastic bowl
-    # whose floor slopes at 25 deg (tan 25 deg = 0.47, above the coin's own friction of 0.4) they slide to its
-    # centre and heap up: 15.6 % of 96 grasps with the scoop and push (rollout.settings.KIND_SETTINGS); 6.2 % at
-    # 18 deg, 5.2 % at 30 deg, and at MuJoCo's default 1.0, which holds them where they fall, 2.1 % at 18 deg
-    # and 7.3 % at 25 deg (sweep_s12_coin_bowl, docs/rollout.md)
-    ("coin", "real"): dataclasses.replace(BOWL_BIN, slope_deg=25.0, friction=SMOOTH_PLASTIC_FRICTION),
-}
 
 
-def default_bin(kind: str, size: str) -> BinConfig:
-    """The default bin for objects of `kind` at `size`: KIND_BINS, else the small sizes' bin
-    scaled with them, else the large bin."""
-    return KIND_BINS.get((kind, size), SMALL_BIN if size == "small" else BinConfig())
+def size_bin(size: str) -> BinConfig:
+    """The bin of objects of a size: the small sizes' bin scaled with them, else the large bin. (Kinds
+    with a bin of their own: mogx.rollout.kinds.)"""
+    return SMALL_BIN if size == "small" else BinConfig()
 
 
 @dataclasses.dataclass(frozen=True)
@@ -126,7 +99,7 @@ class SceneConfig:
     kind: str = "sphere"
     size: str = "large"
     n_objects: int = 50  # the brief's fullest bin: a deeper pile holds more in the hand (measured)
-    bin: BinConfig | None = None  # None: the kind's own (default_bin); read it as bin_config
+    bin: BinConfig | None = None  # None: its size's (size_bin); read it as bin_config
     timestep_s: float = TIMESTEP_S
     # material and size levers (None: the kind's own, mogx/models/objects.py)
     size_m: float | None = None  # a basic shape's characteristic length instead of its size's
@@ -197,9 +170,9 @@ class SceneConfig:
 
     @property
     def bin_config(self) -> BinConfig:
-        """The bin of this scene: `bin`, or the kind and size's own. Read, not stored, so that a
-        scene replaced with another kind or size gets that one's bin."""
-        return default_bin(self.kind, self.size) if self.bin is None else self.bin
+        """The bin of this scene: `bin`, or its size's. Read, not stored, so that a scene replaced
+        with another size gets that one's bin."""
+        return size_bin(self.size) if self.bin is None else self.bin
 
     def object(self) -> ObjectModel:
         """The object of this scene, with its material levers applied."""

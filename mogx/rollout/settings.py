@@ -14,6 +14,7 @@ import dataclasses
 import typing
 
 from mogx.models.scene import BinConfig, SceneConfig
+from mogx.rollout import kinds
 from mogx.rollout.config import GraspConfig
 
 SCENE_FIXED = ("kind", "size", "timestep_s", "bin")  # set by the stream, the grasp config, or bin.FIELD
@@ -98,42 +99,14 @@ def parse_settings(assignments) -> dict:
     return settings
 
 
-# Kinds and sizes whose routine is not the defaults, as named settings, each measured on the same grasp
-# ids (docs/rollout.md, "Settings per kind and size", gives the table, the reasons and the commands).
-# Their bins are mogx.models.scene.KIND_BINS. A run records the ones it used (mogx.collect.run), and a
-# run's --set overrides them.
-NARROW_SPREAD_RAD = (0.0, 0.5)  # F1 and F2 side by side opposite F3: a two-sided scoop
-# 3 x 2 kg: the BarrettHand's rated active load at each of three fingertips (barrett_constants, [BH-WIKI]),
-# within a UR5e's 150 N protective force limit
-FINGERTIP_RATED_PUSH_N = 3 * 2.0 * 9.81
-SCOOP = {"spread_range_rad": NARROW_SPREAD_RAD}
-SCOOP_AND_PUSH = {**SCOOP, "wrist_push_n": FINGERTIP_RATED_PUSH_N}
-KIND_SETTINGS: dict[tuple[str, str], dict] = {
-    # cones and pyramids, 0.21-0.33 of a cube's volume, pile shallow and the open claw stands on their
-    # points; closing across the pile as a scoop picks 2.5-3 times as often as the full spread range in
-    # the large ones' bin; in the small ones' the small cones' and triangular pyramids' spread alone 3-5
-    # times, with the push 5-8 times (48 grasps each, docs/rollout.md). The
-    # large ones also get the small sizes' bin (mogx.models.scene.KIND_BINS); the small ones, already in it,
-    # an arm that pushes the claw into the pile up to the fingertips' rated load instead
-    ("cone", "small"): SCOOP_AND_PUSH,
-    ("cone", "large"): SCOOP,
-    ("square_pyramid", "small"): SCOOP_AND_PUSH,
-    ("square_pyramid", "large"): SCOOP,
-    ("triangular_pyramid", "small"): SCOOP_AND_PUSH,
-    ("triangular_pyramid", "large"): SCOOP,
-    # peanuts, in their bowl-sized bin (KIND_BINS): the small pointed kinds' scoop and push, 30.2 % of 96
-    # grasps; 10.4 % of 48 with the arm's default 20 N push (docs/rollout.md, session 11)
-    ("peanut", "real"): SCOOP_AND_PUSH,
-    # coins, heaped in their steep bowl (KIND_BINS): the same scoop and push (docs/rollout.md, session 12)
-    ("coin", "real"): SCOOP_AND_PUSH,
-}
-
-
 def kind_configs(kind: str, size: str, settings: dict | None = None, n_objects: int | None = None
                  ) -> tuple[GraspConfig, SceneConfig]:
-    """The configs of one kind and size on today's defaults: its own KIND_SETTINGS, then `settings`."""
-    scene = SceneConfig(kind, size) if n_objects is None else SceneConfig(kind, size, n_objects)
-    return apply_settings(GraspConfig(), scene, {**KIND_SETTINGS.get((kind, size), {}), **(settings or {})})
+    """The configs of one kind and size on mogx's defaults: its own row of mogx.rollout.kinds (bin and
+    settings), then `settings`."""
+    scene = SceneConfig(kind, size, bin=kinds.kind_bin(kind, size))
+    if n_objects is not None:
+        scene = dataclasses.replace(scene, n_objects=n_objects)
+    return apply_settings(GraspConfig(), scene, {**kinds.kind_settings(kind, size), **(settings or {})})
 
 
 def apply_settings(grasp: GraspConfig, scene: SceneConfig, settings: dict) -> tuple[GraspConfig, SceneConfig]:
