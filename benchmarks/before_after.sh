@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 14's before-and-after figures: the session-7 physics settings (REF) beside today's
+# Issue 14's before-and-after figures: the physics of 2026-12-15, da21722 settings (REF) beside today's
 # defaults, one after another on this machine (benchmarks/README.md, "Physics cost: the new
 # defaults"). About 30 min on the 2-core machine.
 set -euo pipefail

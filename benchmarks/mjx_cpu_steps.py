@@ -33,7 +33,7 @@ from mogx.models.scene import SceneConfig, compile_scene, home_spec
 from mogx.rollout.config import GraspConfig
 from mogx.rollout.engine import GraspEngine, backend_scene, resolve_backend
 from mogx.rollout import mjx_backend
-from mogx.rollout.mjx_backend import use_compilation_cache
+from mogx.rollout.jax_cache import use_compilation_cache
 
 
 def main():

@@ -24,6 +24,7 @@ import numpy as np
 from _common import add_scene_args, positive_int, step_grasp
 from mogx.models import barrett_constants as bh
 from mogx.models.barrett import HAND_BIT
+from mogx.models.scene import BIN_WALL_PREFIX
 from mogx.rollout.engine import GraspEngine
 from mogx.rollout.evaluate import PART_NAMES, evaluate, hand_contacts
 from mogx.rollout.settings import kind_configs, parse_settings
@@ -84,7 +85,7 @@ def main():
           f"wrist goal {schedule['goal_z'][0]:.3f} m, closing ticks {at('t_descend')}-{at('t_close_end')}, end {at('t_end')}")
     tip_sites = [model.site(name).id for name in bh.TIP_SITES]
     hand_geom = model.geom_contype == HAND_BIT
-    wall_geom = np.array([model.geom(g).name.startswith("bin_wall") for g in range(model.ngeom)])
+    wall_geom = np.array([model.geom(g).name.startswith(BIN_WALL_PREFIX) for g in range(model.ngeom)])
     deepest_m, wall_ticks = 0.0, 0
     key_ticks = {at("t_descend"): "closing_start", at("t_close_end") - 1: "closing_end", at("t_close_end") + 8: "lifting"}
     for tick, substep, data, wrist, target in step_grasp(engine, planned):

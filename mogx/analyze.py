@@ -59,11 +59,15 @@ def explain_grasp(data_dir, grasp_id: int) -> str:
         raise UsageError(f"no grasp {grasp_id} in {ds.path}; its successful grasp ids include "
                          f"{', '.join(map(str, ids[:10]))}")
     records = grasp_records(ds, where)
-    head = (f"grasp {grasp_id}: {records['object'][0]} {records['size'][0]}, {records['held_count'][0]} held "
-            f"(schema {ds.version}, joints, contacts and forces read after the hold)")
-    text = explain(grasp_of(records, 0))
+    held, diverged = int(records["held_count"][0]), bool(ds.read("diverged", where)[0])
+    version = ds.version
     ds.close()
-    return head + "\n" + text
+    head = f"grasp {grasp_id}: {records['object'][0]} {records['size'][0]}, {held} held"
+    if diverged or held < 2:
+        why = "its simulation diverged" if diverged else f"it held {held} object{'s' if held != 1 else ''}"
+        return (f"{head}\nnot a success: {why}. The types describe successes, grasps that hold two or more "
+                f"objects in the air; this one has none to explain.")
+    return f"{head} (schema {version}, joints, contacts and forces read after the hold)\n" + explain(grasp_of(records, 0))
 
 
 def open_dataset(path) -> mogx_dataset.Dataset:
@@ -217,6 +221,23 @@ def draw_figures(ds, records, labels: Labels, result: clustering.Clustering, x: 
     }
 
 
+def example_rows(labels: Labels, x: np.ndarray) -> dict:
+    """type -> the row of its example: the most typical of its grasps (nearest their mean in the
+    standardised features) that shows this type alone, so that what defines it is what the picture
+    shows, where it has such a grasp, and no other type's example; a type with none of its own may share."""
+    has, examples, used = labels.has, {}, set()
+    for j, t in enumerate(TYPES):
+        members = np.flatnonzero(has[:, j])
+        if not len(members):
+            continue
+        order = clustering.typical(x, members, len(members))
+        alone = [i for i in order if has[i].sum() == 1 and labels.counts[i, j] == 1 and i not in used]
+        fresh = [i for i in order if i not in used]
+        examples[t] = int((alone or fresh or list(order))[0])
+        used.add(examples[t])
+    return examples
+
+
 def render_grasps(ds, records, labels: Labels, result: clustering.Clustering, x: np.ndarray, n: int,
                   out: Path) -> tuple[dict, dict, int]:
     """Typical grasps per type and per cluster, replayed and drawn: (figures, each type's example,
@@ -232,14 +253,11 @@ def render_grasps(ds, records, labels: Labels, result: clustering.Clustering, x:
     replayer = Replayer(ds.config)  # shared: a grasp typical of a type and of a cluster is replayed once
     mismatches = render_examples(replayer, records, x, by_type, n, out / "grid_types.png")
     examples = {}
-    for j, t in enumerate(TYPES):  # one typical example per type for the table against the paper
-        members = np.flatnonzero(has[:, j])
-        if len(members):
-            i = clustering.typical(x, members, 1)[0]
-            image, _ = replayer.render(records["object"][i], records["size"][i], records["grasp_id"][i],
-                                       records["held_mask"][i])
-            save_png(image, out / f"example_{t}.png")
-            examples[t] = dict(file=f"example_{t}.png", grasp_id=int(records["grasp_id"][i]))
+    for t, i in example_rows(labels, x).items():  # one typical example per type for the table against the paper
+        image, _ = replayer.render(records["object"][i], records["size"][i], records["grasp_id"][i],
+                                   records["held_mask"][i])
+        save_png(image, out / f"example_{t}.png")
+        examples[t] = dict(file=f"example_{t}.png", grasp_id=int(records["grasp_id"][i]))
     mismatches += render_examples(replayer, records, x, by_cluster, n, out / "grid_clusters.png")
     figures = {"Typical grasps per type": out / "grid_types.png", "Typical grasps per cluster": out / "grid_clusters.png"}
     return figures, examples, mismatches
@@ -348,11 +366,13 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     try:
         if args.explain is not None:
-            print(explain_grasp(args.dir, args.explain))
+            print(explain_grasp(args.dir, args.explain), flush=True)
         else:
             analyze(args.dir, args.out and Path(args.out), args.method, args.k, args.render, args.seed)
     except UsageError as error:
         parser.error(str(error))
+    except BrokenPipeError:  # the reader went away (`| head`): what it read is all it wanted
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # so the exit's flush cannot fail again
     return 0
 
 

@@ -1,8 +1,10 @@
 """Analysis: the type labeller on hand-built grasps, clustering, the report and the notebooks."""
 
+import html
 import json
 import os
 import re
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -232,10 +234,63 @@ def test_features_have_documented_names_and_are_finite(tiny):
         assert f"`{re.sub(r'f[123]_', 'fk_', name)}`" in docs, name
 
 
-def test_analyze_writes_every_artefact(tiny, tmp_path):
-    report = tmp_path / "report"
+@pytest.fixture(scope="module")
+def report(tiny, tmp_path_factory):
+    """The tiny data set's report, with a rendered grasp per type and per cluster."""
+    report = tmp_path_factory.mktemp("report")
     subprocess.run([sys.executable, "-m", "mogx.analyze", str(tiny), "--out", str(report), "--render", "1"],
                    check=True, capture_output=True)
+    return report
+
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+# A page beside the report that loads it and reports, once every image has loaded or failed, which images
+# did not load and which links did not resolve (served over HTTP: same origin, so the script can look in)
+HARNESS = """<!doctype html><html><body><pre id="result">pending</pre>
+<iframe id="report" src="index.html" style="width:1200px;height:800px"></iframe><script>
+document.getElementById("report").onload = async () => {
+  const doc = document.getElementById("report").contentDocument;
+  const images = [...doc.images];
+  await Promise.all(images.map(im => im.complete ? null : new Promise(done => { im.onload = im.onerror = done; })));
+  const broken = images.filter(im => !(im.complete && im.naturalWidth > 0)).map(im => im.getAttribute("src"));
+  const dead = [];
+  for (const a of doc.querySelectorAll("a[href]")) {
+    const r = await fetch(a.href, {method: "HEAD"}).catch(() => null);
+    if (!r || !r.ok) dead.push(a.getAttribute("href"));
+  }
+  document.getElementById("result").textContent = JSON.stringify({images: images.length, broken, dead});
+};
+</script></body></html>"""
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="needs Debian's chromium (apt-get install chromium), absent here")
+def test_the_report_opens_in_a_browser_with_every_image_and_link(report, tmp_path):
+    import functools
+    import http.server
+    import threading
+
+    page = tmp_path / "site"
+    shutil.copytree(report, page)
+    (page / "harness.html").write_text(HARNESS)
+    handler = functools.partial(http.server.SimpleHTTPRequestHandler, directory=str(page))
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    try:
+        dom = subprocess.run([CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+                              "--no-first-run", "--disable-background-networking", "--disable-component-update",
+                              "--disable-sync", f"--user-data-dir={tmp_path / 'profile'}",
+                              "--virtual-time-budget=20000", "--dump-dom",
+                              f"http://127.0.0.1:{server.server_address[1]}/harness.html"],
+                             capture_output=True, text=True, timeout=120).stdout
+    finally:
+        server.shutdown()
+    found = re.search(r'<pre id="result">(.*?)</pre>', dom, re.S)
+    assert found and found.group(1) != "pending", dom[-2000:]
+    result = json.loads(html.unescape(found.group(1)))
+    assert result["images"] >= 7 and not result["broken"] and not result["dead"], result
+
+
+def test_analyze_writes_every_artefact(tiny, report):
     for name in ("labels.h5", "summary.json", "index.html", "success_held.png", "types.png", "embedding.png",
                  "contingency.png", "taxonomy.png", "grid_types.png", "grid_clusters.png"):
         assert (report / name).stat().st_size > 0, name
@@ -280,11 +335,15 @@ def test_analyze_writes_every_artefact(tiny, tmp_path):
     (["TINY", "--seed", "-3"], "--seed must be a non-negative integer, got -3"),
     (["TINY", "--method", "hdbscan", "--k", "3"], "--k applies to kmeans and agglomerative"),
     (["TINY", "--k", "1", "--render", "0"], "k must be in [2, "),
+    (["TINY", "--k", "-2", "--render", "0"], "k must be in [2, "),
 ])
-def test_analyze_bad_input_exits_2(tiny, args, message):
+def test_analyze_bad_input_exits_2_before_writing_anything(tiny, args, message, tmp_path):
     args = [str(tiny) if a == "TINY" else a for a in args]
-    result = subprocess.run([sys.executable, "-m", "mogx.analyze", *args], capture_output=True, text=True)
+    out = tmp_path / "report"
+    result = subprocess.run([sys.executable, "-m", "mogx.analyze", *args, "--out", str(out)], capture_output=True,
+                            text=True)
     assert result.returncode == 2 and message in result.stderr
+    assert not out.exists()
 
 
 def test_analyze_refuses_a_foreign_file_and_too_few_successes(tmp_path, tiny):
@@ -335,6 +394,14 @@ def test_explain_prints_each_types_conditions_for_one_grasp(tiny):
     bad = subprocess.run([sys.executable, "-m", "mogx.analyze", str(tiny), "--explain", "7"],
                          capture_output=True, text=True)
     assert bad.returncode == 2 and "no grasp 7" in bad.stderr
+    failed_id = int(ds["grasp_id"][~ds["success"]][0])
+    failed = subprocess.run([sys.executable, "-m", "mogx.analyze", str(tiny), "--explain", str(failed_id)],
+                            capture_output=True, text=True, check=True).stdout
+    assert "not a success" in failed and "nan" not in failed and "closest" not in failed
+    # read through a pipe that closes after a line: no traceback
+    piped = subprocess.run(f"{sys.executable} -m mogx.analyze {tiny} --explain {grasp_id} | head -1", shell=True,
+                           capture_output=True, text=True)
+    assert piped.stdout.startswith(f"grasp {grasp_id}") and "Traceback" not in piped.stderr, piped.stderr
 
 
 def test_reference_sample_spreads_over_kinds_is_seeded_and_never_overwrites(tiny, tmp_path):

@@ -9,10 +9,28 @@ import numpy as np
 import pytest
 
 from mogx.models import barrett_constants as bh
-from mogx.models.barrett import hand_spec
+from mogx.models.barrett import add_barrett_hand
 from mogx.models.objects import OBJECT_KINDS, Part, add_object, object_model, sizes_of
-from mogx.models.scene import (SMOOTH_PLASTIC_FRICTION, SceneConfig, BinConfig, compile_scene, objects_in_bin, settle,
-                               object_qpos_slice)
+from mogx.models.scene import SMOOTH_PLASTIC_FRICTION, SceneConfig, BinConfig, compile_scene, settle, object_qpos_slice
+
+
+def hand_spec() -> mujoco.MjSpec:
+    """A spec holding the hand alone (no bin, no objects)."""
+    spec = mujoco.MjSpec()
+    spec.compiler.degree = False
+    spec.option.timestep = 0.002
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    add_barrett_hand(spec)
+    return spec
+
+
+def objects_in_bin(model: mujoco.MjModel, qpos: np.ndarray, bin_config: BinConfig) -> np.ndarray:
+    """Per object, whether its centre lies inside the bin: within its walls, above its floor (1 mm
+    to spare) and below 10 cm over its rim."""
+    pos = qpos[object_qpos_slice(model)].reshape(-1, 7)[:, :3]
+    half = bin_config.inner_m / 2
+    return ((np.abs(pos[:, 0]) < half) & (np.abs(pos[:, 1]) < half) & (pos[:, 2] > -0.001)
+            & (pos[:, 2] < bin_config.wall_height_m + 0.1))
 
 
 # --- an independent forward kinematics from the Barrett D-H table (Craig's convention)

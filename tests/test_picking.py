@@ -2,7 +2,7 @@
 
 The paper's hand "keeps performing stochastic grasps ... until a total of 100 successful
 cases are collected" for every shape, and a success "holds two or more objects in the air".
-Until session 6 mogx's hand, with a quarter of the BarrettHand's published finger force and
+Until 2026-12-15, 63a3519 mogx's hand, with a quarter of the BarrettHand's published finger force and
 a claw nearly closed before it reached the pile, picked two cubes in about 1 grasp of 32.
 """
 
@@ -20,7 +20,7 @@ def test_defaults_pick_two_or_more_blocks():
     # two settled piles instead of eight: the same physics and routine, less settling
     rows = GraspEngine(BLOCKS, GraspConfig(n_piles=2), seed=0, backend="native", batch_size=8).run(np.arange(GRASPS))
     assert not rows["diverged"].any() and rows["thrown_count"].sum() == 0
-    # 3 of 16 is 19 %; the session-5 drive and claw (--set finger_stall_nm=0.6 breakaway_nm=0.4
-    # preshape_rad=1.2) give 0 of these 16 on today's physics, today's defaults 4, and the session-7
-    # physics 5 (docs/rollout.md, "The finger drive"; benchmarks/README.md, "Physics cost")
+    # 3 of 16 is 19 %; the drive of 2026-12-15, 16a9fc8 and claw (--set finger_stall_nm=0.6 breakaway_nm=0.4
+    # preshape_rad=1.2) give 0 of these 16 on today's physics, today's defaults 4, and the 2026-12-15, da21722
+    # physics 5 (docs/journal.md, "The finger drive"; benchmarks/README.md, "Physics cost")
     assert rows["success"].sum() >= 3, rows["held_count"]

@@ -275,9 +275,9 @@ def tiny_native_rows():
 def test_mjx_gives_identical_controls_and_close_outcomes(tiny_native_rows, backend, median_rad):
     """Same grasps, two physics engines (float32 MJX, float64 C). MJX-Warp runs MuJoCo's own
     algorithms with dynamic contacts, so it is held closer to C (measured median 0.0005 rad).
-    MJX-JAX: median 0.017 rad on the finger drive of session 6 (0.008 on the old, a quarter as
+    MJX-JAX: median 0.017 rad on the finger drive of 2026-12-15, 63a3519 (0.008 on the old, a quarter as
     strong): a finger pressing an object at 2.2 N m through the TorqueSwitch's slip clutch parts
-    from C's by up to 0.03 rad in 1 s, against 0.01 at 0.6 N m (docs/rollout.md, "MJX")."""
+    from C's by up to 0.03 rad in 1 s, against 0.01 at 0.6 N m (docs/journal.md, "MJX")."""
     a = tiny_native_rows
     b = GraspEngine(TINY_SCENE, TINY, seed=1, backend=backend, batch_size=4).run(np.arange(4))
     for field in ("x_m", "y_m", "yaw_rad", "spread_rad", "depth_m", "pile", "stop_tick", "t_end",

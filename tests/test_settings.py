@@ -194,3 +194,14 @@ def test_a_kinds_own_settings_reach_its_streams_a_set_overrides_them_and_a_run_r
     grasp, scene = stream_configs(old, "cone", "large")
     assert grasp.spread_range_rad == GraspConfig().spread_range_rad and scene.bin_config.inner_m == 0.30
     assert scene.bin_config.friction == 1.0
+
+
+def test_every_setting_has_its_reference_row_and_the_page_is_the_table():
+    from pathlib import Path
+
+    from mogx.rollout.setting_docs import SETTING_DOCS, reference_table
+
+    assert sorted(SETTING_DOCS) == sorted(setting_names()), "a setting without its row in mogx/rollout/setting_docs.py"
+    assert all(meaning and source for _, meaning, source in SETTING_DOCS.values())
+    page = (Path(__file__).resolve().parents[1] / "docs" / "settings.md").read_text()
+    assert reference_table() in page, "docs/settings.md is not `python -m mogx.rollout.setting_docs`'s table"

@@ -15,9 +15,15 @@ import pytest
 
 from mogx.analysis.features import PROXIMAL, SPREAD
 from mogx.analysis.types import (PALM_FACE_M, PAPER_BARRETT_NA, PAPER_BARRETT_TYPES, TYPES, Thresholds, explain,
-                                 finger_angle_rad, label_grasp, label_name, one_short, read_grasp)
+                                 finger_angle_rad, grasp_types, label_name, one_short, read_grasp)
 from mogx.models import barrett_constants as bh
 from mogx.rollout.evaluate import PART_NAMES
+
+
+def label_grasp(t: Thresholds = Thresholds(), **fields) -> np.ndarray:
+    """Type counts of one grasp from its record fields."""
+    return grasp_types(read_grasp(**fields, t=t), t)
+
 
 PRESS_N = 4.0  # a finger driven against an object by its motor
 REST_N = 0.15  # an object resting on a part: its weight
@@ -195,6 +201,12 @@ def test_one_short_names_the_single_condition_a_grasp_misses_of_each_type_it_is_
     curled = record(0, LARGE_DEG, [{"f1_distal": REST_N, "f2_distal": REST_N}], depth_mm=CURL_MM)
     assert label(curled) == "cup"
     assert one_short(read_grasp(**curled))["tracks"].startswith("a third finger faces the tracks as a wall")
+    # objects resting on the fingers, nothing pressing them: not near any clip or pinch, whose exclusions
+    # ("only the sides", "no palm") hold whenever nothing presses, but whose defining press is missing
+    resting = record(0, LARGE_DEG, [{"f1_proximal": REST_N}, {"f3_proximal": REST_N}], together=[(0, 1, REST_N)])
+    near = one_short(read_grasp(**resting))
+    assert not {"abduction_clip", "finger_palm_clip", "finger_finger_clip", "fingertip_fingertip_pinch",
+                "fingertip_finger_pinch", "multi_finger_pinch"} & set(near), near
 
 
 # --- the four types the paper marks N/A on the Barrett ------------------------------------------------------

@@ -38,7 +38,9 @@ def success_and_held(streams: list[str], attempts: np.ndarray, successes: np.nda
         left += share[:, count]
     b.set(yticks=y, yticklabels=streams, xlabel="share of attempts", title="Objects held")
     b.invert_yaxis()
-    b.legend(title="held", ncol=min(held_hist.shape[1], 8), fontsize=7, loc="lower right")
+    # below the bars, not over them
+    b.legend(title="objects held", ncol=held_hist.shape[1], fontsize=7, loc="upper center",
+             bbox_to_anchor=(0.5, -0.08 - 0.6 / len(streams)))
     return _save(fig, path)
 
 
@@ -49,8 +51,10 @@ def type_frequencies(streams: list[str], type_share: np.ndarray, combos: list[tu
     a.set(xticks=range(len(TYPES)), yticks=range(len(streams)), yticklabels=streams,
           title="Types per kind and size (% of successes)")
     a.set_xticklabels([PAPER_NAMES[t] for t in TYPES], rotation=60, ha="right", fontsize=8)
+    dark = 0.5 * max(1, 100 * type_share.max())  # magma_r darkens with the share: white text from half way
     for i, j in zip(*np.nonzero(type_share)):
-        a.text(j, i, f"{100 * type_share[i, j]:.0f}", ha="center", va="center", fontsize=7, color="tab:cyan")
+        a.text(j, i, f"{100 * type_share[i, j]:.0f}", ha="center", va="center", fontsize=7,
+               color="white" if 100 * type_share[i, j] > dark else "black")
     fig.colorbar(im, ax=a, fraction=0.03)
     names, counts = [c[0] for c in combos], [c[1] for c in combos]
     b.barh(range(len(combos)), counts, color="tab:green")
@@ -60,19 +64,29 @@ def type_frequencies(streams: list[str], type_share: np.ndarray, combos: list[tu
     return _save(fig, path)
 
 
+MARKERS = "os^vD<>pPX*h"
+
+
 def embedding(xy: np.ndarray, clusters: np.ndarray, primary: list[str], path: Path) -> Path:
-    fig, (a, b) = plt.subplots(1, 2, figsize=(13, 5.5))
-    for c in sorted(set(clusters)):
-        m = clusters == c
-        a.scatter(xy[m, 0], xy[m, 1], s=10, label=f"cluster {c}" if c >= 0 else "noise")
-    a.set(title="Features, 2-D (PCA), by cluster", xlabel="PC 1", ylabel="PC 2")
-    a.legend(fontsize=7, markerscale=2)
+    """The features in 2-D: colour is the labelled type (one colour a type), the marker the cluster."""
+    fig, a = plt.subplots(figsize=(10, 6))
     primary = np.asarray(primary)
-    for t in sorted(set(primary)):
-        m = primary == t
-        b.scatter(xy[m, 0], xy[m, 1], s=10, label=PAPER_NAMES.get(t, t))
-    b.set(title="by labelled type (shape type first)", xlabel="PC 1", ylabel="PC 2")
-    b.legend(fontsize=7, markerscale=2)
+    types = sorted(set(primary))
+    colours = dict(zip(types, plt.cm.tab20(np.linspace(0, 1, max(len(types), 2)))))
+    cluster_ids = sorted(set(clusters.tolist()))
+    for ci, c in enumerate(cluster_ids):
+        for t in types:
+            m = (clusters == c) & (primary == t)
+            if m.any():
+                a.scatter(xy[m, 0], xy[m, 1], s=14, color=colours[t], marker=MARKERS[ci % len(MARKERS)], lw=0)
+    a.set(title="Features, 2-D (PCA)", xlabel="PC 1", ylabel="PC 2")
+    by_type = [plt.Line2D([], [], color=colours[t], marker="o", lw=0, label=PAPER_NAMES.get(t, t)) for t in types]
+    by_cluster = [plt.Line2D([], [], color="grey", marker=MARKERS[ci % len(MARKERS)], lw=0,
+                             label=f"cluster {c}" if c >= 0 else "noise") for ci, c in enumerate(cluster_ids)]
+    first = a.legend(handles=by_type, title="colour: labelled type (shape first)", fontsize=7,
+                     loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    a.add_artist(first)
+    a.legend(handles=by_cluster, title="marker: cluster", fontsize=7, loc="lower left", bbox_to_anchor=(1.01, 0.0))
     return _save(fig, path)
 
 
@@ -116,7 +130,7 @@ def taxonomy_tree(type_counts: dict, mean_held: dict, path: Path) -> Path:
     for name, (x, y) in nodes.items():
         if name in leaves:
             n = type_counts.get(name, 0)
-            text = PAPER_NAMES[name].replace(" (", "\n(").replace("-", "-\n", 1) + f"\n{n} grasps"
+            text = PAPER_NAMES[name].replace(" (", "\n(").replace("-", "-\n", 1) + f"\n{n} grasp{'' if n == 1 else 's'}"
             if name in SHAPE_TYPES and n:
                 text += f"\nheld {mean_held[name]:.1f}"
             colour = "tab:orange" if n else "lightgrey"
@@ -125,6 +139,11 @@ def taxonomy_tree(type_counts: dict, mean_held: dict, path: Path) -> Path:
         a.text(x, y, text, ha="center", va="center", fontsize=7.5, zorder=2,
                bbox=dict(boxstyle="round", fc="white", ec=colour, lw=1.5))
     a.text(0.22, 0.2, "ordered by mean objects held", ha="center", fontsize=7, color="grey")
+    key = [plt.Line2D([], [], marker="s", lw=0, markerfacecolor="white", markeredgecolor=c, markeredgewidth=1.5,
+                      markersize=10, label=label)
+           for c, label in (("tab:blue", "a branch of the paper's taxonomy"), ("tab:orange", "a type found here"),
+                            ("lightgrey", "a type not found here"))]
+    a.legend(handles=key, loc="upper left", fontsize=8, frameon=False)
     a.set(xlim=(-0.02, 1.0), ylim=(0.0, 1.0), title="MOG taxonomy (after the paper's figure), with what mogx found")
     return _save(fig, path)
 

@@ -17,6 +17,8 @@ import mujoco
 import numpy as np
 
 from mogx.models import barrett_constants as bh
+from mogx.models.barrett import HAND_BIT
+from mogx.models.scene import FLOOR_GEOM
 from mogx.rollout.engine import GraspEngine
 from mogx.runspec import stream_configs
 
@@ -30,6 +32,25 @@ BACKGROUND_RGB = (235, 238, 242)
 # (name, azimuth and elevation relative to the palm frame, distance): elevation +85 looks up at the
 # palmar side from below, closer, since the lifted palm stands only ~0.25 m above the floor
 VIEWS = (("below", 0.0, 85.0, 0.22), ("side", 0.0, 5.0, 0.30), ("front", 90.0, 5.0, 0.30))
+
+
+VIEW_TITLES = {"below": "from below (palm side)", "side": "from the side", "front": "from the front"}
+
+
+def _named(image: np.ndarray, title: str) -> np.ndarray:
+    """The image with its view's name written in its top-left corner, at its own pixels."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    h, w = image.shape[:2]
+    fig = Figure(figsize=(w / 100, h / 100), dpi=100)
+    canvas = FigureCanvasAgg(fig)
+    ax = fig.add_axes((0, 0, 1, 1))
+    ax.imshow(image, interpolation="nearest")
+    ax.axis("off")
+    ax.text(5, 5, title, va="top", ha="left", fontsize=8, color=(0.15, 0.15, 0.15))
+    canvas.draw()
+    return np.asarray(canvas.buffer_rgba())[..., :3].copy()
 
 
 def rendering_problem() -> str:
@@ -63,13 +84,13 @@ def _palm_camera(data, palm_body: int, azimuth_deg: float, elevation_deg: float,
 
 
 def hand_tints(model: mujoco.MjModel) -> dict:
-    """geom id -> its tint: each finger's links (by their bh_fK name) its finger's, the palm's the palm's."""
+    """geom id -> its tint: each finger's links its finger's, the palm's and the knuckles' the palm's."""
     tints = {}
     for g in range(model.ngeom):
         name = model.geom(g).name
-        if name.startswith("bh_"):
-            finger = next((k for k in bh.FINGERS if name.startswith(f"bh_f{k}_")), None)
-            tints[g] = FINGER_RGBA[finger] if finger and "knuckle" not in name else PALM_RGBA
+        if model.geom_contype[g] == HAND_BIT:
+            finger = next((k for k in bh.FINGERS if name.startswith(bh.finger_prefix(k))), None)
+            tints[g] = FINGER_RGBA[finger] if finger and name != bh.link_geom(finger, "knuckle") else PALM_RGBA
     return tints
 
 
@@ -107,6 +128,7 @@ def draw_views(model: mujoco.MjModel, data: mujoco.MjData, held_geoms: list, hid
         model.vis.map.force = FORCE_M_PER_N * model.stat.meanmass
         option = mujoco.MjvOption()
         option.geomgroup[HIDDEN_GROUP] = 0
+        option.sitegroup[:] = 0  # the tip and sensor sites: small dots that mean nothing to a reader
         option.flags[mujoco.mjtVisFlag.mjVIS_CONTACTFORCE] = True
         model.vis.headlight.ambient[:] = 0.45
         model.vis.headlight.diffuse[:] = 0.6
@@ -125,7 +147,7 @@ def draw_views(model: mujoco.MjModel, data: mujoco.MjData, held_geoms: list, hid
                 depth = renderer.render()
                 renderer.disable_depth_rendering()
                 image[depth >= 0.98 * depth.max()] = BACKGROUND_RGB  # nothing drawn there: the far plane
-                images.append(image)
+                images.append(_named(image, VIEW_TITLES[name]))
         return np.concatenate(images, axis=1)
     finally:
         model.geom_rgba[:], model.geom_group[:] = rgba, groups
@@ -165,5 +187,5 @@ class Replayer:
         objects = np.asarray(layout.object_bodies)
         held = [body_geoms([b]) for b in objects[np.asarray(row["held_mask"], bool)]]
         hidden = np.setdiff1d(np.concatenate([body_geoms(objects), np.flatnonzero(model.geom_bodyid == 0)]),
-                              np.concatenate(held + [[model.geom("floor").id]]))
-        return draw_views(model, data, held, hidden, model.geom("floor").id, width, height), same
+                              np.concatenate(held + [[model.geom(FLOOR_GEOM).id]]))
+        return draw_views(model, data, held, hidden, model.geom(FLOOR_GEOM).id, width, height), same

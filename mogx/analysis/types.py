@@ -66,14 +66,14 @@ class Thresholds:
     # the palm's plane, proximal + 42 deg rest + distal (0: the finger lies flat along the palm, 90: the
     # link points straight out of the palm, 180: it lies parallel to the palm again, pointing inward).
     # "Large" from 150 deg, within 30 deg of parallel to the palm or past it: the link is a floor under
-    # the objects. Every cup of session 10's 60 labelled by eye has its three distal links at 156-199 deg on
+    # the objects. Every cup of the 60 of 2026-12-16, 09e6250 labelled by eye has its three distal links at 156-199 deg on
     # average (docs/types.md)
     upward_from_rad: float = np.deg2rad(150.0)
     # where the objects lie in the hand, as the depth of their centres below the palm's face: a funnel holds
     # them in its wide end, among the converging proximal links, a cup on its floor, the curled distal
     # links, whose joints stand A2 sin(proximal) = 56-70 mm below the proximal axes. 38 mm, the middle of
     # the 36-41 mm over which the 90 tune grasps labelled by eye agree best, parts their funnels (mean depth
-    # a grasp: median 30 mm, 31 of 40 within) from their cups (median 56 mm, 37 of 39 beyond); session 10
+    # a grasp: median 30 mm, 31 of 40 within) from their cups (median 56 mm, 37 of 39 beyond); 2026-12-16, 09e6250
     # set 46 mm on 30 of them (docs/types.md)
     funnel_depth_m: float = 0.038
     # a finger "flexed till reaching a certain resistance": its motor target more than 10 deg
@@ -445,10 +445,30 @@ def closest(g: Grasp, t: Thresholds = Thresholds()) -> tuple[str, list[Condition
     return name, [c for c in conditions if not c.held]
 
 
+# The conditions that make each shape type what it is: a grasp without one of them is not near the type,
+# however many others hold (the exclusions, "no palm", "not squeezed", hold whenever little touches).
+# Each function type's is its first condition: what presses the group.
+SHAPE_TYPE_DEFINING = {
+    "cylindrical": ("resistance", "all_fingers"),  # a wrap: every finger round the objects, stopped on them
+    "funnel": ("inside",),
+    "cup": ("large", "carried", "on_floor"),
+    "tracks": ("on_rails",),
+    "inverse_basket": ("all_fingers", "squeezed", "volume"),
+    "max": ("full", "all_fingers"),
+}
+
+
+def _defining(name: str, conditions: list) -> list:
+    if name in SHAPE_TYPE_DEFINING:
+        names = SHAPE_TYPE_CONDITIONS[name]
+        return [c for c, key in zip(conditions, names) if key in SHAPE_TYPE_DEFINING[name]]
+    return conditions[:1]
+
+
 def one_short(g: Grasp, t: Thresholds = Thresholds()) -> dict[str, str]:
     """type -> the one condition that failed, for each type this grasp is not but would be with one more
-    condition held (shape types over the groups no function type holds, function types over any group):
-    what keeps a rare type rare."""
+    condition held, its defining ones all held (shape types over the groups no function type holds,
+    function types over any group): what keeps a rare type rare."""
     counts, rest = grasp_types(g, t), contained(g, t)
     candidates = list(shape_conditions(rest, t).items()) if rest.held_count else []
     for group in g.groups:
@@ -456,7 +476,7 @@ def one_short(g: Grasp, t: Thresholds = Thresholds()) -> dict[str, str]:
     short = {}
     for name, conditions in candidates:
         failed = [c.name for c in conditions if not c.held]
-        if len(failed) == 1 and not counts[TYPES.index(name)]:
+        if len(failed) == 1 and all(c.held for c in _defining(name, conditions)) and not counts[TYPES.index(name)]:
             short.setdefault(name, failed[0])
     return short
 
@@ -491,13 +511,6 @@ def explain(g: Grasp, t: Thresholds = Thresholds()) -> str:
         name, failed = closest(g, t)
         lines.append(f"closest: {PAPER_NAMES[name]}, failed: " + "; ".join(c.name for c in failed))
     return "\n".join(lines)
-
-
-def label_grasp(held_mask, held_contacts, contact_parts, joint_angles, finger_target_final, hand_force_n=None,
-                object_force_n=None, held_pose_palm=None, t: Thresholds = Thresholds()) -> np.ndarray:
-    """Type counts of one grasp from its record fields (see read_grasp)."""
-    return grasp_types(read_grasp(held_mask, held_contacts, contact_parts, joint_angles, finger_target_final,
-                                  hand_force_n, object_force_n, held_pose_palm, t), t)
 
 
 def grasp_of(records: dict, i: int, t: Thresholds = Thresholds()) -> Grasp:

@@ -12,7 +12,7 @@ with --ray ADDRESS (docs/cluster.md); the data set is the same either way, since
 a grasp's key depends only on the seed and its id.
 
 --set NAME=VALUE (repeatable) changes any GraspConfig or SceneConfig field for
-every kind (mogx/rollout/settings.py); the settings are part of the run's config.
+every kind (docs/settings.md lists them); the settings are part of the run's config.
 
 DIR holds parts/*.h5, grasps.h5 (the index over them), state/ and run.json
 (docs/dataset.md). Run the same command again to resume; a different config on
@@ -61,7 +61,7 @@ def _parser() -> argparse.ArgumentParser:
                         f"the same as --set n_objects=N")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                    help="change a GraspConfig or SceneConfig field for every kind, e.g. spread_range_rad=0,0.5 "
-                        "(repeatable; names: mogx/rollout/settings.py, or a bad name lists them)")
+                        "(repeatable; every name, its unit and default: docs/settings.md)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--backend", default="auto", help=f"one of: {', '.join(BACKENDS)}")
     p.add_argument("--batch", type=int, default=64, help="grasps simulated at once (default 64)")

@@ -74,7 +74,7 @@ def _add_tactile_grid(spec, body, pad: str, center, axis_u, axis_v, extent_u, ex
     for i in range(nu):
         for j in range(nv):
             offset = (-extent_u / 2 + (i + 0.5) * extent_u / nu) * axis_u + (-extent_v / 2 + (j + 0.5) * extent_v / nv) * axis_v
-            name = f"bh_tactile_{pad}_{i * nv + j:02d}"
+            name = f"{bh.TACTILE_PREFIX}{pad}_{i * nv + j:02d}"
             body.add_site(name=name, type=mujoco.mjtGeom.mjGEOM_BOX, pos=np.asarray(center) + offset,
                           size=half, rgba=PAD_RGBA, group=4)
             spec.add_sensor(name=name, type=mujoco.mjtSensor.mjSENS_TOUCH, objtype=mujoco.mjtObj.mjOBJ_SITE, objname=name)
@@ -88,12 +88,12 @@ def _add_finger(spec, palm, k: int, stall_nm: float, breakaway_nm: float) -> Non
         parent = palm.add_body(name=f"bh_f{k}_knuckle", pos=base_pos, quat=base_quat)
         parent.add_joint(name=f"bh_j{k}1", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, r],
                          range=bh.SPREAD_RANGE_RAD, limited=True, damping=0.05, armature=1e-4)
-        _add_link_box(parent, f"bh_f{k}_knuckle_geom", [0.6 * bh.A1_M, 0, -0.012], [0.4 * bh.A1_M, 0.011, 0.009],
+        _add_link_box(parent, bh.link_geom(k, "knuckle"), [0.6 * bh.A1_M, 0, -0.012], [0.4 * bh.A1_M, 0.011, 0.009],
                       bh.KNUCKLE_MASS_KG)
         prox_pos, prox_quat = [bh.A1_M, 0, 0], _quat_x(np.pi / 2)
     else:  # F3 is fixed to the palm: compose the knuckle frame into its pose
         parent = palm
-        palm.add_geom(name=f"bh_f{k}_knuckle_geom", type=mujoco.mjtGeom.mjGEOM_BOX,
+        palm.add_geom(name=bh.link_geom(k, "knuckle"), type=mujoco.mjtGeom.mjGEOM_BOX,
                       pos=[0, 0.6 * bh.A1_M, bh.DW_M - 0.012], size=[0.011, 0.4 * bh.A1_M, 0.009],
                       rgba=HAND_RGBA, mass=bh.KNUCKLE_MASS_KG, **HAND_COLLISION)
         rot = np.zeros(9)
@@ -105,7 +105,7 @@ def _add_finger(spec, palm, k: int, stall_nm: float, breakaway_nm: float) -> Non
     prox = parent.add_body(name=f"bh_f{k}_proximal", pos=prox_pos, quat=prox_quat)
     prox.add_joint(name=f"bh_j{k}2", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, 1],
                    range=bh.PROXIMAL_RANGE_RAD, limited=True, damping=0.02, armature=2e-5)
-    _add_link_box(prox, f"bh_f{k}_proximal_geom", [bh.A2_M / 2, 0, 0],
+    _add_link_box(prox, bh.link_geom(k, "proximal"), [bh.A2_M / 2, 0, 0],
                   [bh.A2_M / 2, bh.PROXIMAL_HALF_THICK_M, bh.FINGER_HALF_WIDTH_M], bh.PROXIMAL_MASS_KG)
     # Row 3: Tx(A2) Rz(theta_distal + Phi3).
     dist = prox.add_body(name=f"bh_f{k}_distal", pos=[bh.A2_M, 0, 0], quat=_quat_z(bh.PHI3_RAD))
@@ -113,7 +113,7 @@ def _add_finger(spec, palm, k: int, stall_nm: float, breakaway_nm: float) -> Non
                    range=bh.DISTAL_RANGE_RAD, limited=True, damping=0.01, armature=1e-5)
     # The palmar face of the distal link lies at y = D3, so the tip site sits on it.
     half_len = bh.A3_M / 2
-    _add_link_box(dist, f"bh_f{k}_distal_geom", [half_len, bh.D3_M - bh.DISTAL_HALF_THICK_M, 0],
+    _add_link_box(dist, bh.link_geom(k, "distal"), [half_len, bh.D3_M - bh.DISTAL_HALF_THICK_M, 0],
                   [half_len, bh.DISTAL_HALF_THICK_M, bh.FINGER_HALF_WIDTH_M], bh.DISTAL_MASS_KG)
     # Row T: Rx(-pi/2) Tx(A3) Tz(D3) puts the tip at (A3, D3, 0).
     dist.add_site(name=f"bh_f{k}_tip", pos=[bh.A3_M, bh.D3_M, 0], size=[0.003], rgba=(1, 0, 0, 1))
@@ -122,7 +122,11 @@ def _add_finger(spec, palm, k: int, stall_nm: float, breakaway_nm: float) -> Non
                     objtype=mujoco.mjtObj.mjOBJ_SITE, objname=f"bh_f{k}_strain_site")
     _add_tactile_grid(spec, dist, f"f{k}_tip", [half_len, bh.D3_M, 0], [0, 0, 1], [1, 0, 0],
                       2 * bh.FINGER_HALF_WIDTH_M, bh.A3_M, [0, 1, 0])
+    _add_finger_drive(spec, palm, k, base_pos, stall_nm, breakaway_nm)
 
+
+def _add_finger_drive(spec, palm, k: int, base_pos, stall_nm: float, breakaway_nm: float) -> None:
+    """Finger k's motor, its gear to the distal joint and the TorqueSwitch to the proximal one."""
     # The finger motor: a rotor in proximal-equivalent radians.
     rotor = palm.add_body(name=f"bh_f{k}_rotor", pos=base_pos)
     _add_inertia_only(rotor, mass_kg=1e-3, radius_m=0.004)
@@ -171,7 +175,7 @@ def add_barrett_hand(spec: mujoco.MjSpec, friction: float = 1.0, push_limit_n: f
     palm = wrist.add_body(name=bh.PALM_BODY, quat=_quat_x(np.pi), gravcomp=1.0)
     hx, hy, hz = bh.PALM_HALF_SIZE_M
     palm_top_m = bh.PALM_FACE_BELOW_WRIST_M
-    palm.add_geom(name="bh_palm_geom", type=mujoco.mjtGeom.mjGEOM_BOX, pos=[0, 0, palm_top_m - hz],
+    palm.add_geom(name=bh.PALM_GEOM, type=mujoco.mjtGeom.mjGEOM_BOX, pos=[0, 0, palm_top_m - hz],
                   size=[hx, hy, hz], rgba=HAND_RGBA, mass=bh.PALM_MASS_KG, **HAND_COLLISION)
     _add_tactile_grid(spec, palm, "palm", [0, 0, palm_top_m], [1, 0, 0], [0, 1, 0], 2 * hx * 0.9, 2 * hy * 0.8,
                       [0, 0, 1])
@@ -191,11 +195,3 @@ def add_barrett_hand(spec: mujoco.MjSpec, friction: float = 1.0, push_limit_n: f
     _set_hand_contact(spec, friction, solref_s, condim)
 
 
-def hand_spec() -> mujoco.MjSpec:
-    """A spec holding the hand alone (no gravity on objects, no bin): for tests and export."""
-    spec = mujoco.MjSpec()
-    spec.compiler.degree = False
-    spec.option.timestep = 0.002
-    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-    add_barrett_hand(spec)
-    return spec

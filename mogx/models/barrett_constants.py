@@ -56,8 +56,8 @@ PALM_HALF_SIZE_M = (0.045, 0.060, 0.034)  # palm box around the knuckles
 # (19.6 N x 0.109 m, proximal axis to tip with the distal at its 42 deg rest, = 2.14 N m,
 # rounded to 2.2), and the TorqueSwitch breaks away 1/3 N m below the stall, so that a finger whose proximal link
 # has stopped still closes its distal with 3 x 1/3 = 1 N m, the gauge's 2 kg at 5 cm.
-# Until session 6 mogx used 0.6 / 0.4 N m, a quarter of this: 5 N at the tip, too weak for a
-# claw to close through a pile of blocks (docs/rollout.md, "The finger drive").
+# Until 2026-12-15, 63a3519 mogx used 0.6 / 0.4 N m, a quarter of this: 5 N at the tip, too weak for a
+# claw to close through a pile of blocks (docs/journal.md, "The finger drive").
 FINGER_STALL_NM = 2.2
 BREAKAWAY_NM = FINGER_STALL_NM - 1.0 / 3.0
 SPREAD_STALL_NM = 1.0
@@ -79,6 +79,19 @@ FINGER_ACTUATORS = ("bh_f1", "bh_f2", "bh_f3")
 SPREAD_ACTUATOR = "bh_spread"
 TIP_SITES = ("bh_f1_tip", "bh_f2_tip", "bh_f3_tip")
 PALM_BODY = "bh_palm"
+PALM_GEOM = "bh_palm_geom"
+TACTILE_PREFIX = "bh_tactile_"  # + pad + cell: bh_tactile_palm_00 ... bh_tactile_f3_tip_23
+FINGER_LINKS = ("knuckle", "proximal", "distal")  # from the palm out
+
+
+def finger_prefix(k: int) -> str:
+    """The names of finger k's bodies, geoms, sites and actuator begin with this."""
+    return f"bh_f{k}_"
+
+
+def link_geom(k: int, link: str) -> str:
+    """The collision geom of finger k's link (one of FINGER_LINKS)."""
+    return f"{finger_prefix(k)}{link}_geom"
 TACTILE_GRID = (4, 6)  # 24 cells a pad
 STRAIN_SENSORS = ("bh_f1_strain", "bh_f2_strain", "bh_f3_strain")
 
@@ -89,7 +102,7 @@ WRIST_KV_N_S_PER_M = 130.0  # about critical for the 2.2 kg carriage and hand
 WRIST_FORCE_LIMIT_N = 25.0
 # Downwards, beyond the weight the arm carries: a guarded move's contact threshold, well under
 # a UR5e's default 150 N protective force limit. 20 N rather than 8 N: measured, twice the
-# two-object grasps on large spheres (docs/rollout.md, "How the defaults were chosen").
+# two-object grasps on large spheres (docs/journal.md, "How the defaults were chosen").
 WRIST_PUSH_LIMIT_N = 20.0
 WRIST_YAW_KP = 50.0
 WRIST_YAW_KV = 2.0

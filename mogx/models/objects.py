@@ -122,7 +122,7 @@ def peanut_vertices(length: float, radius: float, ridges: int = 6) -> np.ndarray
     """A peanut in its shell, along z: `ridges` long flat faces tapering to blunt ends (4 rings,
     24 points). A real pod's netted, waisted, often bent shell does not roll as a smooth capsule
     does: the capsule rolls down any slope its rolling friction cannot hold, and under the default
-    object_condim=3 (no rolling friction in the pile) the capsule this replaced (session 9) left
+    object_condim=3 (no rolling friction in the pile) the capsule this replaced (2026-12-16, 04880dc) left
     piles on the bin floor's 18 deg still moving after 2 s at the 4 ms step. A body of n faces
     rests on a face while tan(slope) <= tan(pi / n): 30 deg for 6 (tests/test_models.py)."""
     straight, end = length / 2 - radius, length / 2 - 0.3 * radius
@@ -226,10 +226,19 @@ def object_model(kind: str, size: str, size_m: float | None = None) -> ObjectMod
     return ObjectModel(kind, size, parts, PLASTIC_DENSITY * volume, PLASTIC_FRICTION, radius)
 
 
+def object_body_name(index: int) -> str:
+    """The body of a bin's object `index`; its free joint is object_joint_name, its geoms BODY_gP."""
+    return f"obj_{index:03d}"
+
+
+def object_joint_name(index: int) -> str:
+    return f"{object_body_name(index)}_free"
+
+
 def add_object(spec: mujoco.MjSpec, model: ObjectModel, index: int, pos, quat, collision: dict) -> None:
     """Adds object `index` as a free body named `obj_{index:03d}`."""
-    body = spec.worldbody.add_body(name=f"obj_{index:03d}", pos=pos, quat=quat)
-    body.add_freejoint(name=f"obj_{index:03d}_free")
+    body = spec.worldbody.add_body(name=object_body_name(index), pos=pos, quat=quat)
+    body.add_freejoint(name=object_joint_name(index))
     mass_each = model.mass_kg / len(model.parts)
     for p, part in enumerate(model.parts):
         kwargs = dict(type=part.type, pos=part.pos, quat=part.quat, mass=mass_each, rgba=model.rgba,
@@ -242,4 +251,4 @@ def add_object(spec: mujoco.MjSpec, model: ObjectModel, index: int, pos, quat, c
             kwargs["meshname"] = mesh_name
         else:
             kwargs["size"] = part.size
-        body.add_geom(name=f"obj_{index:03d}_g{p}", **kwargs)
+        body.add_geom(name=f"{object_body_name(index)}_g{p}", **kwargs)

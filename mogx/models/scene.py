@@ -17,9 +17,11 @@ import numpy as np
 
 from mogx.models import barrett_constants as bh
 from mogx.models.barrett import BIN_BIT, HAND_BIT, OBJECT_BIT, add_barrett_hand
-from mogx.models.objects import ObjectModel, add_object, check_size, object_model
+from mogx.models.objects import ObjectModel, add_object, check_size, object_body_name, object_joint_name, object_model
 
 N_OBJECTS_RANGE = (1, 200)
+FLOOR_GEOM = "floor"
+BIN_WALL_PREFIX = "bin_wall"  # + 0 .. 3
 SOLVERS = {"newton": mujoco.mjtSolver.mjSOL_NEWTON, "cg": mujoco.mjtSolver.mjSOL_CG, "pgs": mujoco.mjtSolver.mjSOL_PGS}
 CONES = {"pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL, "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC}
 CONDIMS = (None, 1, 3, 4, 6)  # of object_condim, hand_condim and bin_condim; None: the kind's own
@@ -33,6 +35,17 @@ SETTLE_MAX_S = 2.0
 # physics cost; tests/test_models.py checks every pile settles)
 TIMESTEP_S = 0.004
 SETTLE_SPEED_M_S = 0.02  # a pile is settled when no object moves faster than this
+SETTLE_MIN_S = 0.3  # no pile is at rest before: the top layer of a drop is still falling
+SETTLE_CHECK_STEPS = 25  # steps between two looks at the objects' speed (a look costs a pass over them)
+# A pile is dropped from a grid of cells DROP_CELL_RADII object radii wide (neighbours start 5 % apart,
+# so no two overlap whatever their orientation), inside the walls by DROP_WALL_GAP_M, each object
+# jittered by up to DROP_JITTER of a cell so the layers do not stack in columns, and the lowest layer
+# DROP_LIFT_M above the floor
+DROP_CELL_RADII = 2.05
+DROP_WALL_GAP_M = 0.004
+DROP_JITTER = 0.02
+DROP_LIFT_M = 0.005
+SLOPE_PLATE_HALF_THICK_M = 0.005  # the sloped floor's plates: thick enough that no object tunnels through
 
 
 @dataclasses.dataclass(frozen=True)
@@ -41,7 +54,7 @@ class BinConfig:
     so that a few dozen objects gather into a pile instead of one sparse layer.
     Lengths in metres. The open claw at the preshape (its finger joints up to 0.10-0.13 m from
     the palm axis, by spread) clears the default 0.32 m bin's walls at any wrist offset of the
-    approach (tested); in smaller bins some grasps touch the walls (docs/rollout.md)."""
+    approach (tested); in smaller bins some grasps touch the walls (docs/journal.md)."""
     inner_m: float = 0.32
     wall_height_m: float = 0.09
     wall_thickness_m: float = 0.01
@@ -50,7 +63,7 @@ class BinConfig:
     # Sliding friction of the bin's floor and walls. MuJoCo takes the larger of a contact's two coefficients,
     # so at MuJoCo's default, 1.0, every object meets 1.0 on the bin whatever its own (mogx/models/objects.py),
     # and at SMOOTH_PLASTIC_FRICTION each meets its own. Kept at 1.0: the smooth bin moved the 22 basic kinds
-    # and sizes by -18 to +10 points of success over 96 grasps each and put one under 10 % (docs/rollout.md,
+    # and sizes by -18 to +10 points of success over 96 grasps each and put one under 10 % (docs/journal.md,
     # "The bin's friction"); the coins get a smooth bowl of their own (mogx.rollout.kinds)
     friction: float = 1.0
 
@@ -80,7 +93,7 @@ SMOOTH_PLASTIC_FRICTION = 0.2
 # The bin of each size. 50 small objects (25 mm) in the 0.32 m bin pile only 5 cm deep, half
 # the claw's 10 cm, so the claw stands on the bin floor with its palm above the pile; a bin
 # scaled with them (0.26 m: 0.81 of 0.32 m, as 25 mm is 0.78 of 32 mm) piles them about as deep
-# as 50 large ones (docs/rollout.md, "A bin for the small sizes").
+# as 50 large ones (docs/journal.md, "A bin for the small sizes").
 SMALL_BIN = BinConfig(inner_m=0.26, flat_m=0.08)
 # a bowl for the smallest light objects (mogx.rollout.kinds gives it to the peanuts and coins): the open claw (finger joints 0.10-0.13 m from the palm axis)
 # touches its walls on the way in, as a hand reaching into a bowl does
@@ -188,22 +201,23 @@ class SceneConfig:
 
 
 def object_body_names(n_objects: int) -> list[str]:
-    return [f"obj_{i:03d}" for i in range(n_objects)]
+    return [object_body_name(i) for i in range(n_objects)]
 
 
 def _add_bin(spec: mujoco.MjSpec, b: BinConfig, condim: int) -> None:
     collision = dict(BIN_COLLISION, condim=condim, friction=[b.friction, *MUJOCO_SPIN_ROLL_FRICTION])
-    spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[1, 1, 0.05],
+    # a plane collides everywhere; its size is what is drawn (1 m each way) and the grid spacing
+    spec.worldbody.add_geom(name=FLOOR_GEOM, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[1, 1, 0.05],
                             rgba=(0.8, 0.8, 0.8, 1), **collision)
     h, t, w = b.wall_height_m / 2, b.wall_thickness_m / 2, b.inner_m / 2
     for i, (x, y, sx, sy) in enumerate([(w + t, 0, t, w + 2 * t), (-w - t, 0, t, w + 2 * t),
                                         (0, w + t, w, t), (0, -w - t, w, t)]):
-        spec.worldbody.add_geom(name=f"bin_wall{i}", type=mujoco.mjtGeom.mjGEOM_BOX, pos=[x, y, h],
+        spec.worldbody.add_geom(name=f"{BIN_WALL_PREFIX}{i}", type=mujoco.mjtGeom.mjGEOM_BOX, pos=[x, y, h],
                                 size=[sx, sy, h], rgba=(0.55, 0.4, 0.3, 1), **collision)
     if b.slope_deg == 0 or b.flat_m >= b.inner_m:
         return
     # four plates rising from the flat centre to the walls; their top faces meet the floor
-    slope, half_thick = np.deg2rad(b.slope_deg), 0.005
+    slope, half_thick = np.deg2rad(b.slope_deg), SLOPE_PLATE_HALF_THICK_M
     run = w - b.flat_m / 2
     normal_up = np.array([-np.sin(slope), 0.0, np.cos(slope)])
     center = np.array([(b.flat_m / 2 + w) / 2, 0.0, run * np.tan(slope) / 2]) - half_thick * normal_up
@@ -231,7 +245,7 @@ def build_spec(config: SceneConfig) -> mujoco.MjSpec:
     if config.sleep_tolerance is not None:
         spec.option.enableflags |= mujoco.mjtEnableBit.mjENBL_SLEEP
         spec.option.sleep_tolerance = config.sleep_tolerance
-    spec.visual.global_.offwidth, spec.visual.global_.offheight = 1280, 960
+    spec.visual.global_.offwidth, spec.visual.global_.offheight = 1280, 960  # the largest picture drawn
     # Fixed scene statistics: the placeholder object poses would otherwise set the
     # extent (and with it the camera's clipping planes) from where objects start.
     spec.stat.extent, spec.stat.center, spec.stat.meansize = 0.8, [0, 0, 0.2], 0.02
@@ -281,18 +295,18 @@ def drop_poses(config: SceneConfig, seed: int) -> np.ndarray:
     """(n, 7) free-joint poses (pos, quat) on a jittered grid above the bin floor."""
     rng = np.random.default_rng(seed)
     radius = config.object().radius_m
-    cell = 2.05 * radius
-    per_row = max(1, int((config.bin_config.inner_m - 0.004) // cell))
+    cell = DROP_CELL_RADII * radius
+    per_row = max(1, int((config.bin_config.inner_m - DROP_WALL_GAP_M) // cell))
     per_layer = per_row * per_row
     order = rng.permutation(per_layer * (config.n_objects // per_layer + 1))[: config.n_objects]
     poses = np.zeros((config.n_objects, 7))
     for i, slot in enumerate(np.sort(order)):
         layer, within = divmod(int(slot), per_layer)
         row, col = divmod(within, per_row)
-        jitter = rng.uniform(-0.02, 0.02, 2) * cell
+        jitter = rng.uniform(-DROP_JITTER, DROP_JITTER, 2) * cell
         poses[i, 0] = (col + 0.5) * cell - per_row * cell / 2 + jitter[0]
         poses[i, 1] = (row + 0.5) * cell - per_row * cell / 2 + jitter[1]
-        poses[i, 2] = radius + 0.005 + layer * cell
+        poses[i, 2] = radius + DROP_LIFT_M + layer * cell
         quat = rng.normal(size=4)
         poses[i, 3:] = quat / np.linalg.norm(quat)
     return poses
@@ -300,7 +314,7 @@ def drop_poses(config: SceneConfig, seed: int) -> np.ndarray:
 
 def object_qpos_slice(model: mujoco.MjModel) -> slice:
     """The qpos range of the objects' free joints (they come after the hand)."""
-    first = model.jnt_qposadr[model.joint("obj_000_free").id]
+    first = model.jnt_qposadr[model.joint(object_joint_name(0)).id]
     return slice(first, model.nq)
 
 
@@ -311,12 +325,12 @@ def settle(model: mujoco.MjModel, config: SceneConfig, seed: int) -> tuple[np.nd
     mujoco.mj_resetDataKeyframe(model, data, 0)
     data.qpos[object_qpos_slice(model)] = drop_poses(config, seed).ravel()
     mujoco.mj_forward(model, data)
-    obj_dofs = slice(model.jnt_dofadr[model.joint("obj_000_free").id], model.nv)
-    min_steps = int(0.3 / model.opt.timestep)
+    obj_dofs = slice(model.jnt_dofadr[model.joint(object_joint_name(0)).id], model.nv)
+    min_steps = int(SETTLE_MIN_S / model.opt.timestep)
     rested_s = None
     for step in range(int(SETTLE_MAX_S / model.opt.timestep)):
         mujoco.mj_step(model, data)
-        if step > min_steps and step % 25 == 0:
+        if step > min_steps and step % SETTLE_CHECK_STEPS == 0:
             speed = np.abs(data.qvel[obj_dofs]).reshape(-1, 6)[:, :3].max()
             if speed < SETTLE_SPEED_M_S:
                 rested_s = float(data.time)
@@ -326,13 +340,6 @@ def settle(model: mujoco.MjModel, config: SceneConfig, seed: int) -> tuple[np.nd
         raise RuntimeError(f"pile {config} seed {seed} did not settle cleanly ({warnings} MuJoCo warnings)")
     data.qvel[:] = 0.0
     return data.qpos.copy(), rested_s
-
-
-def objects_in_bin(model: mujoco.MjModel, qpos: np.ndarray, bin_config: BinConfig) -> np.ndarray:
-    """Per object, whether its centre lies inside the bin's inner volume."""
-    pos = qpos[object_qpos_slice(model)].reshape(-1, 7)[:, :3]
-    half = bin_config.inner_m / 2
-    return (np.abs(pos[:, 0]) < half) & (np.abs(pos[:, 1]) < half) & (pos[:, 2] > -0.001) & (pos[:, 2] < bin_config.wall_height_m + 0.1)
 
 
 def cache_dir(name: str = "piles") -> Path:

@@ -29,7 +29,7 @@ def _scalar_field(name, value, lo, hi, unit, lo_open=False):
 
 @dataclasses.dataclass(frozen=True)
 class GraspConfig:
-    """The stochastic grasp routine of the paper, with mogx's defaults (docs/rollout.md says why)."""
+    """The stochastic grasp routine of the paper, with mogx's defaults (docs/journal.md says why)."""
 
     # physics and control rates
     timestep_s: float = TIMESTEP_S
@@ -60,7 +60,7 @@ class GraspConfig:
     held_margin_m: float = 0.02  # a held object's centre is this far above the rim
     held_radius_m: float = 0.25  # and this close to the palm
     # end a grasp early once nothing can be held any more (policy.outcome_decided); saves the
-    # rest of the lift and hold of empty grasps, and changes no held count (docs/rollout.md)
+    # rest of the lift and hold of empty grasps, and changes no held count (docs/journal.md)
     early_end: bool = True
     # settled piles a grasp draws its start from
     n_piles: int = 8

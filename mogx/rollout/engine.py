@@ -23,6 +23,7 @@ from mogx.rollout import policy, record
 from mogx.rollout.backend import Backend, Ended, Grasps
 from mogx.rollout.config import GraspConfig
 from mogx.rollout.evaluate import evaluate
+from mogx.rollout.jax_cache import use_compilation_cache
 from mogx.rollout.scene_state import SceneLayout, initial_state, object_positions, outside_bin, pile_top_z
 
 BACKENDS = ("auto", "native", "mjx", "mjx-warp")
@@ -94,6 +95,7 @@ class GraspEngine:
         self.n_ticks = policy.max_ticks(config, self.layout.tip_below_wrist_m, self.layout.rim_z, self.pile_top)
         self._policy = policy.params(config)
         self._physics: Backend | None = None
+        use_compilation_cache()  # the plan's compilation, once per machine
 
     def plan(self, grasp_ids) -> Grasps:
         """Everything the grasps do that their keys fix: plan, schedule, start state, controls."""

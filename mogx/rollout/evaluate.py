@@ -45,11 +45,11 @@ def finger_bit(k: int, part: str) -> int:
 
 def hand_geom_parts(model: mujoco.MjModel) -> dict[int, tuple[str, int]]:
     """Hand geom id -> ('palm' | 'proximal' | 'distal' | 'other', finger)."""
-    parts = {model.geom("bh_palm_geom").id: ("palm", 0)}
+    parts = {model.geom(bh.PALM_GEOM).id: ("palm", 0)}
     for k in bh.FINGERS:
-        parts[model.geom(f"bh_f{k}_proximal_geom").id] = ("proximal", k)
-        parts[model.geom(f"bh_f{k}_distal_geom").id] = ("distal", k)
-        parts[model.geom(f"bh_f{k}_knuckle_geom").id] = ("other", k)
+        parts[model.geom(bh.link_geom(k, "proximal")).id] = ("proximal", k)
+        parts[model.geom(bh.link_geom(k, "distal")).id] = ("distal", k)
+        parts[model.geom(bh.link_geom(k, "knuckle")).id] = ("other", k)
     return parts
 
 

@@ -1,6 +1,6 @@
 """The settings each kind and size gets besides the defaults: its bin and its routine, one row a
 kind and size, with the measurement that chose it (each on the same grasp ids against the
-defaults; docs/rollout.md, "Settings per kind and size" and "Bins per kind", gives the tables and
+defaults; docs/journal.md, "Settings per kind and size" and "Bins per kind", gives the tables and
 the commands).
 
 A run records the rows its streams used (run.json's kind_settings and scenes), so its data replays

@@ -25,10 +25,10 @@ import numpy as np
 from jax.sharding import Mesh, NamedSharding, PartitionSpec
 from mujoco import mjx
 
-from mogx.models.scene import cache_dir
 from mogx.rollout import policy
 from mogx.rollout.backend import Ended, Grasps
 from mogx.rollout.config import GraspConfig
+from mogx.rollout.jax_cache import use_compilation_cache
 from mogx.rollout.scene_state import SceneLayout, clearance, diverged
 
 
@@ -39,18 +39,10 @@ def _overflowed(d) -> jax.Array:
     return jp.asarray(False) if overflow is None else overflow != 0
 
 
-def use_compilation_cache() -> None:
-    """A persistent JAX compilation cache in $MOGX_CACHE/jax, unless one is configured:
-    a scene configuration compiles once per machine, not once per process."""
-    if jax.config.jax_compilation_cache_dir is None:
-        jax.config.update("jax_compilation_cache_dir", str(cache_dir("jax")))
-        jax.config.update("jax_persistent_cache_min_compile_time_secs", 1.0)
-
-
 IMPLS = ("jax", "warp")
 # MuJoCo Warp's per-world contact and constraint capacity: twice what the most crowded settled
 # pile has, plus room for the hand in the pile (at the closing's end it touches 6-9 objects of
-# 50, measured in docs/rollout.md); a world that still overflows is flagged, not trusted
+# 50, measured in docs/journal.md); a world that still overflows is flagged, not trusted
 WARP_CONTACT_MARGIN = 2.0
 WARP_EXTRA_CONTACTS = 64
 

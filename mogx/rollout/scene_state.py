@@ -7,6 +7,7 @@ import numpy as np
 
 from mogx.models import barrett_constants as bh
 from mogx.models.barrett import HAND_BIT, OBJECT_BIT
+from mogx.models.objects import object_joint_name
 from mogx.models.scene import SceneConfig, object_body_names, object_qpos_slice
 
 
@@ -40,8 +41,9 @@ class SceneLayout:
     def of(cls, model: mujoco.MjModel, config: SceneConfig, preshape_rad: float) -> "SceneLayout":
         qadr = lambda name: model.jnt_qposadr[model.joint(name).id]
         sensor = lambda name: model.sensor_adr[model.sensor(name).id]
-        tactile = [model.sensor_adr[i] for i in range(model.nsensor) if model.sensor(i).name.startswith("bh_tactile_")]
-        first_obj_dof = model.jnt_dofadr[model.joint("obj_000_free").id]
+        tactile = [model.sensor_adr[i] for i in range(model.nsensor)
+                   if model.sensor(i).name.startswith(bh.TACTILE_PREFIX)]
+        first_obj_dof = model.jnt_dofadr[model.joint(object_joint_name(0)).id]
         layout = cls(
             n_objects=config.n_objects,
             wrist_qpos=np.array([qadr(n) for n in bh.WRIST_JOINTS]),
