@@ -13,7 +13,7 @@ from mogx.analysis.types import FUNCTION_TYPES, PAPER_NAMES, SHAPE_TYPES, TYPES 
 
 def _save(fig, path: Path) -> Path:
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=110, bbox_inches="tight")  # "tight": the legends outside the axes are kept
     plt.close(fig)
     return path
 
@@ -38,9 +38,8 @@ def success_and_held(streams: list[str], attempts: np.ndarray, successes: np.nda
         left += share[:, count]
     b.set(yticks=y, yticklabels=streams, xlabel="share of attempts", title="Objects held")
     b.invert_yaxis()
-    # below the bars, not over them
-    b.legend(title="objects held", ncol=held_hist.shape[1], fontsize=7, loc="upper center",
-             bbox_to_anchor=(0.5, -0.08 - 0.6 / len(streams)))
+    # beside the bars, not over them
+    b.legend(title="objects held", fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     return _save(fig, path)
 
 
