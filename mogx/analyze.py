@@ -30,6 +30,7 @@ from mogx.analysis.features import feature_matrix, feature_names, grasp_records
 from mogx.analysis.types import (PAPER_BARRETT_TYPES, PAPER_NAMES, TYPES, UNLABELLED, closest, explain, one_short,
                                  grasp_of, label_all, label_name, primary_type)
 from mogx.errors import UsageError
+from mogx.rollout.evaluate import PART_NAMES
 from mogx.runspec import stream_name
 
 LABELS_FILE = "labels.h5"
@@ -221,10 +222,21 @@ def draw_figures(ds, records, labels: Labels, result: clustering.Clustering, x: 
     }
 
 
-def example_rows(labels: Labels, x: np.ndarray) -> dict:
-    """type -> the row of its example: the most typical of its grasps (nearest their mean in the
-    standardised features) that shows this type alone, so that what defines it is what the picture
-    shows, where it has such a grasp, and no other type's example; a type with none of its own may share."""
+# The hand parts whose press defines a type, so that its example is one where that press shows (a longer
+# force arrow): the palm for the types held against it, the fingertips for the pinches, the link sides for
+# the scissors, the link faces for the finger-finger clip; shape types without a palm have none
+DEFINING_PARTS = {"cylindrical": ("palm",), "inverse_basket": ("palm",), "max": ("palm",),
+                  "finger_palm_clip": ("palm",), "abduction_clip": ("side",),
+                  "finger_finger_clip": ("proximal", "distal"), "fingertip_fingertip_pinch": ("tip",),
+                  "fingertip_finger_pinch": ("tip",), "multi_finger_pinch": ("tip",)}
+EXAMPLE_CANDIDATES = 5  # of the most typical grasps, the one whose defining press is strongest
+
+
+def example_rows(labels: Labels, x: np.ndarray, hand_force_n: np.ndarray | None = None) -> dict:
+    """type -> the row of its example. Of its grasps that show this type alone (where it has any) and are
+    no other type's example, the EXAMPLE_CANDIDATES most typical (nearest the type's mean in the
+    standardised features); of those, the one whose defining press (DEFINING_PARTS) is strongest, so that
+    what defines the type is what the picture shows. hand_force_n: (grasps, objects, parts), or None."""
     has, examples, used = labels.has, {}, set()
     for j, t in enumerate(TYPES):
         members = np.flatnonzero(has[:, j])
@@ -233,7 +245,11 @@ def example_rows(labels: Labels, x: np.ndarray) -> dict:
         order = clustering.typical(x, members, len(members))
         alone = [i for i in order if has[i].sum() == 1 and labels.counts[i, j] == 1 and i not in used]
         fresh = [i for i in order if i not in used]
-        examples[t] = int((alone or fresh or list(order))[0])
+        candidates = (alone or fresh or list(order))[:EXAMPLE_CANDIDATES]
+        if hand_force_n is not None and t in DEFINING_PARTS:
+            parts = [p for p, name in enumerate(PART_NAMES) if name.split("_")[-1] in DEFINING_PARTS[t]]
+            candidates = sorted(candidates, key=lambda i: -hand_force_n[i][:, parts].max())  # stable: typical first
+        examples[t] = int(candidates[0])
         used.add(examples[t])
     return examples
 
@@ -253,7 +269,7 @@ def render_grasps(ds, records, labels: Labels, result: clustering.Clustering, x:
     replayer = Replayer(ds.config)  # shared: a grasp typical of a type and of a cluster is replayed once
     mismatches = render_examples(replayer, records, x, by_type, n, out / "grid_types.png")
     examples = {}
-    for t, i in example_rows(labels, x).items():  # one typical example per type for the table against the paper
+    for t, i in example_rows(labels, x, records.get("hand_force_n")).items():  # one typical example per type for the table against the paper
         image, _ = replayer.render(records["object"][i], records["size"][i], records["grasp_id"][i],
                                    records["held_mask"][i])
         save_png(image, out / f"example_{t}.png")
