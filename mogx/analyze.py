@@ -53,16 +53,15 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def explain_grasp(data_dir, grasp_id: int) -> str:
-    ds = open_dataset(data_dir)
-    where = np.flatnonzero(ds["grasp_id"] == grasp_id)
-    if not len(where):
-        ids = ds["grasp_id"][ds["success"]]
-        raise UsageError(f"no grasp {grasp_id} in {ds.path}; its successful grasp ids include "
-                         f"{', '.join(map(str, ids[:10]))}")
-    records = grasp_records(ds, where)
-    held, diverged = int(records["held_count"][0]), bool(ds.read("diverged", where)[0])
-    version = ds.version
-    ds.close()
+    with open_dataset(data_dir) as ds:
+        where = np.flatnonzero(ds["grasp_id"] == grasp_id)
+        if not len(where):
+            ids = ds["grasp_id"][ds["success"]]
+            raise UsageError(f"no grasp {grasp_id} in {ds.path}; its successful grasp ids include "
+                             f"{', '.join(map(str, ids[:10]))}")
+        records = grasp_records(ds, where)
+        held, diverged = int(records["held_count"][0]), bool(ds.read("diverged", where)[0])
+        version = ds.version
     head = f"grasp {grasp_id}: {records['object'][0]} {records['size'][0]}, {held} held"
     if diverged or held < 2:
         why = "its simulation diverged" if diverged else f"it held {held} object{'s' if held != 1 else ''}"
@@ -200,9 +199,10 @@ def label(records: dict) -> Labels:
     return Labels(counts, [label_name(c) for c in counts], [primary_type(c) for c in counts], closest_types, short)
 
 
-def draw_figures(ds, records, labels: Labels, result: clustering.Clustering, x: np.ndarray, out: Path) -> dict:
-    """The report's plots: title -> file."""
-    streams, attempts, successes, hist = stream_table(ds)
+def draw_figures(table: tuple, records, labels: Labels, result: clustering.Clustering, x: np.ndarray,
+                 out: Path) -> dict:
+    """The report's plots: title -> file. table: stream_table's."""
+    streams, attempts, successes, hist = table
     name, has = stream_names(records["object"], records["size"]), labels.has
     type_share = np.array([has[name == s].mean(0) if (name == s).any() else np.zeros(len(TYPES)) for s in streams])
     type_grasps = {t: int(has[:, j].sum()) for j, t in enumerate(TYPES)}
@@ -279,10 +279,10 @@ def render_grasps(ds, records, labels: Labels, result: clustering.Clustering, x:
     return figures, examples, mismatches
 
 
-def summarise(ds, rows, labels: Labels, result: clustering.Clustering, examples: dict, mismatches: int,
-              forces: bool) -> dict:
-    """summary.json: what the report shows, as plain JSON."""
-    streams, attempts, successes, hist = stream_table(ds)
+def summarise(ds, rows, table: tuple, labels: Labels, result: clustering.Clustering, examples: dict,
+              mismatches: int, forces: bool) -> dict:
+    """summary.json: what the report shows, as plain JSON. table: stream_table's."""
+    streams, attempts, successes, hist = table
     has = labels.has
     type_grasps = {t: int(has[:, j].sum()) for j, t in enumerate(TYPES)}
     return dict(dataset=str(ds.path), attempts=int(len(ds)), successes=int(len(rows)),
@@ -324,13 +324,14 @@ def analyze(data_dir, out: Path | None = None, method: str = "kmeans", k: int | 
         log(f"{method}: {result.k} clusters, stability (ARI over refits) {result.stability_ari:.2f}")
         write_labels(out / LABELS_FILE, records, labels.counts, labels.names, labels.primary, result, ds.path)
         x = clustering.standardise(features)
-        figures = draw_figures(ds, records, labels, result, x, out)
+        table = stream_table(ds)  # read once: per kind and size, attempts, successes, held counts
+        figures = draw_figures(table, records, labels, result, x, out)
         examples, mismatches = {}, 0
         if render:
             log(f"rendering up to {render} grasps per type and per cluster (replayed on native)")
             grids, examples, mismatches = render_grasps(ds, records, labels, result, x, render, out)
             figures.update(grids)
-        summary = summarise(ds, rows, labels, result, examples, mismatches, forces)
+        summary = summarise(ds, rows, table, labels, result, examples, mismatches, forces)
     (out / "summary.json").write_text(json.dumps(summary, indent=1))
     (out / "index.html").write_text(report_page(summary, figures, out))
     log(f"report: {out / 'index.html'}")

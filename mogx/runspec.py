@@ -14,7 +14,6 @@ import json
 
 from mogx.models.objects import OBJECT_KINDS, sizes_of
 from mogx.models.scene import BinConfig, SceneConfig
-from mogx.rollout import kinds
 from mogx.rollout.config import GraspConfig
 from mogx.rollout.settings import apply_settings
 
@@ -68,9 +67,9 @@ def stream_configs(config: dict, kind: str, size: str) -> tuple[GraspConfig, Sce
     name = stream_name(kind, size)
     grasp = GraspConfig.from_json(json.dumps(config["grasp"]))
     recorded = config.get("scenes", {}).get(name)
-    # a recorded run replays in the bin it ran in, whatever the kinds' table says today
-    bin_config = BinConfig(**recorded["bin"]) if recorded else kinds.kind_bin(kind, size)
-    scene = SceneConfig(kind, size, int(config["n_objects"]), bin=bin_config)
+    scene = SceneConfig(kind, size, int(config["n_objects"]))
+    if recorded:  # a recorded run replays in the bin it ran in, whatever the kinds' table says today
+        scene = dataclasses.replace(scene, bin=BinConfig(**recorded["bin"]))
     # the kind's own settings as the run recorded them, then the run's --set, which wins
     settings = {**config.get("kind_settings", {}).get(name, {}), **config.get("settings", {})}
     return apply_settings(grasp, scene, settings)

@@ -342,6 +342,7 @@ def test_small_shapes_get_a_bin_scaled_with_them():
     ratio = SceneConfig("cuboid", "small").bin_config.inner_m / SceneConfig("cuboid", "large").bin_config.inner_m
     assert ratio == pytest.approx(0.025 / 0.032, abs=0.05)
     assert SceneConfig("ping_pong_ball", "real").bin_config == BinConfig()  # no bin of its own
+    assert SceneConfig("bolt", "real").bin_config == SceneConfig("cuboid", "small").bin_config  # its own (kinds.py)
     assert SceneConfig("cuboid", "small", bin=BinConfig()).bin_config == BinConfig()
     # the size's bin follows the size: a small scene replaced with the large size gets the large bin
     assert dataclasses.replace(SceneConfig("cuboid", "small"), size="large").bin_config == BinConfig()

@@ -76,7 +76,7 @@ def test_plan_depends_only_on_seed_and_grasp_id(engine):
 def test_planned_controls_are_the_policy_tick_by_tick(engine):
     """The controls planned with the grasp are what policy.tick_controls, compiled, gives at each
     tick (as the backends once called it), the finger targets carried on from the preshape, and the
-    spread is the plan's throughout."""
+    backend drives the spread at the plan's angle."""
     grasps = engine.plan([3, 4])
     p, tick_controls = policy.params(engine.config), jax.jit(policy.tick_controls)
     for g in range(2):
@@ -85,11 +85,13 @@ def test_planned_controls_are_the_policy_tick_by_tick(engine):
         schedule = policy.Schedule(**{f: jp.asarray(v[g]) for f, v in grasps.schedule.items()})
         target = jp.full(3, engine.config.preshape_rad)
         for tick in range(int(grasps.schedule["t_end"][g])):
-            wrist, spread, target = tick_controls(p, key, plan, schedule, tick, target)
+            wrist, target = tick_controls(p, key, plan, schedule, tick, target)
             np.testing.assert_array_equal(grasps.wrist[g, tick], wrist)
             np.testing.assert_array_equal(grasps.fingers[g, tick], target)
-            assert spread == grasps.plan["spread_rad"][g]
     assert grasps.wrist.shape[1] >= engine.n_ticks
+    # the backend drives the spread at the plan's angle
+    row, data = engine.replay(3, with_data=True)
+    assert data.ctrl[engine.layout.spread_ctrl] == row["spread_rad"] == grasps.plan["spread_rad"][0]
 
 
 def _assert_rows_equal(a: dict, i: int, b: dict, j: int):

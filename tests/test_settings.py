@@ -113,10 +113,13 @@ def test_a_bin_setting_changes_the_sizes_own_bin():
 
 
 def test_a_kind_with_a_bin_of_its_own_gets_it_and_a_bin_setting_changes_that_one():
-    from mogx.models.scene import SMALL_BIN
+    from mogx.models.kinds import KIND_TUNING
+    from mogx.models.scene import BINS, SMALL_BIN, size_bin
     from mogx.rollout.settings import kind_configs
 
-    assert kind_configs("bolt", "real")[1].bin_config == SMALL_BIN != SceneConfig("bolt", "real").bin_config
+    assert {row.bin for row in KIND_TUNING.values()} - {None} <= set(BINS)
+    assert kind_configs("bolt", "real")[1].bin_config == SMALL_BIN == SceneConfig("bolt", "real").bin_config
+    assert SMALL_BIN != size_bin("real")
     _, bolt = kind_configs("bolt", "real", {"bin.wall_height_m": 0.12})
     assert bolt.bin_config == dataclasses.replace(SMALL_BIN, wall_height_m=0.12)
 
@@ -165,12 +168,12 @@ def test_a_setting_given_twice_needs_one_value():
 
 
 def test_a_kinds_own_settings_reach_its_streams_a_set_overrides_them_and_a_run_replays_as_recorded():
-    """mogx.rollout.kinds gives a kind and size its own routine (the cones' narrow spread) in every run and
+    """mogx.models.kinds gives a kind and size its own routine (the cones' narrow spread) in every run and
     benchmark; a run's --set still wins; and a run's config replays with the kind settings and bins it
     recorded, so that a later change of the tables leaves old data sets replaying as collected."""
     from mogx.collect.command import _parser, _run_config
     from mogx.runspec import stream_configs
-    from mogx.rollout.kinds import KIND_TUNING
+    from mogx.models.kinds import KIND_TUNING
     from mogx.rollout.settings import kind_configs
 
     assert KIND_TUNING[("cone", "large")].settings["spread_range_rad"] == (0.0, 0.5)

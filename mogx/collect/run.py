@@ -6,7 +6,7 @@ import functools
 import hashlib
 import json
 
-from mogx.rollout import kinds
+from mogx.models import kinds
 from mogx.rollout.config import GraspConfig
 from mogx.runspec import Stream, resolved_scene, stream_name, streams_of
 
@@ -29,7 +29,7 @@ class RunConfig:
         d["settings"] = json.loads(json.dumps(self.settings))  # tuples as lists, as read back
         if not self.settings:
             del d["settings"]
-        # the kinds' own settings (mogx.rollout.kinds) of this run's streams, so that its data
+        # the kinds' own settings (mogx.models.kinds) of this run's streams, so that its data
         # replays with them whatever the table says later
         kind_settings = {stream_name(k, s): kinds.kind_settings(k, s) for k, s in self.streams}
         kind_settings = {name: v for name, v in kind_settings.items() if v}

@@ -16,6 +16,7 @@ import mujoco
 import numpy as np
 
 from mogx.models import barrett_constants as bh
+from mogx.models import kinds
 from mogx.models.barrett import BIN_BIT, HAND_BIT, OBJECT_BIT, add_barrett_hand
 from mogx.models.objects import ObjectModel, add_object, check_size, object_body_name, object_joint_name, object_model
 
@@ -64,7 +65,7 @@ class BinConfig:
     # so at MuJoCo's default, 1.0, every object meets 1.0 on the bin whatever its own (mogx/models/objects.py),
     # and at SMOOTH_PLASTIC_FRICTION each meets its own. Kept at 1.0: the smooth bin moved the 22 basic kinds
     # and sizes by -18 to +10 points of success over 96 grasps each and put one under 10 % (docs/journal.md,
-    # "The bin's friction"); the coins get a smooth bowl of their own (mogx.rollout.kinds)
+    # "The bin's friction"); the coins get a smooth bowl of their own (mogx.models.kinds)
     friction: float = 1.0
 
     def __post_init__(self):
@@ -95,15 +96,26 @@ SMOOTH_PLASTIC_FRICTION = 0.2
 # scaled with them (0.26 m: 0.81 of 0.32 m, as 25 mm is 0.78 of 32 mm) piles them about as deep
 # as 50 large ones (docs/journal.md, "A bin for the small sizes").
 SMALL_BIN = BinConfig(inner_m=0.26, flat_m=0.08)
-# a bowl for the smallest light objects (mogx.rollout.kinds gives it to the peanuts and coins): the open claw (finger joints 0.10-0.13 m from the palm axis)
-# touches its walls on the way in, as a hand reaching into a bowl does
+# a bowl for the smallest light objects (mogx.models.kinds gives it to the peanuts and coins): the open
+# claw (finger joints 0.10-0.13 m from the palm axis) touches its walls on the way in, as a hand reaching
+# into a bowl does
 BOWL_BIN = BinConfig(inner_m=0.20, flat_m=0.06)
+# The coins' bowl: a smooth plastic bowl whose floor slopes at 25 deg (tan 25 deg = 0.47, above the
+# coin's own friction of 0.4), so that they slide to its centre and heap up
+COIN_BOWL = dataclasses.replace(BOWL_BIN, slope_deg=25.0, friction=SMOOTH_PLASTIC_FRICTION)
+# The bins by name: mogx.models.kinds gives the kinds and sizes with a bin of their own theirs
+BINS = {"large": BinConfig(), "small": SMALL_BIN, "bowl": BOWL_BIN, "coin_bowl": COIN_BOWL}
 
 
 def size_bin(size: str) -> BinConfig:
-    """The bin of objects of a size: the small sizes' bin scaled with them, else the large bin. (Kinds
-    with a bin of their own: mogx.rollout.kinds.)"""
-    return SMALL_BIN if size == "small" else BinConfig()
+    """The bin of objects of a size: the small sizes' bin scaled with them, else the large bin."""
+    return SMALL_BIN if size == "small" else BINS["large"]
+
+
+def default_bin(kind: str, size: str) -> BinConfig:
+    """The bin of a kind and size: its own (mogx.models.kinds), else its size's."""
+    name = kinds.kind_bin(kind, size)
+    return size_bin(size) if name is None else BINS[name]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -112,7 +124,7 @@ class SceneConfig:
     kind: str = "sphere"
     size: str = "large"
     n_objects: int = 50  # the brief's fullest bin: a deeper pile holds more in the hand (measured)
-    bin: BinConfig | None = None  # None: its size's (size_bin); read it as bin_config
+    bin: BinConfig | None = None  # None: the kind's own or its size's (default_bin); read it as bin_config
     timestep_s: float = TIMESTEP_S
     # material and size levers (None: the kind's own, mogx/models/objects.py)
     size_m: float | None = None  # a basic shape's characteristic length instead of its size's
@@ -183,9 +195,9 @@ class SceneConfig:
 
     @property
     def bin_config(self) -> BinConfig:
-        """The bin of this scene: `bin`, or its size's. Read, not stored, so that a scene replaced
-        with another size gets that one's bin."""
-        return size_bin(self.size) if self.bin is None else self.bin
+        """The bin of this scene: `bin`, or the kind and size's own. Read, not stored, so that a
+        scene replaced with another kind or size gets that one's bin."""
+        return default_bin(self.kind, self.size) if self.bin is None else self.bin
 
     def object(self) -> ObjectModel:
         """The object of this scene, with its material levers applied."""

@@ -15,7 +15,6 @@ import functools
 import importlib.util
 
 import jax
-import jax.numpy as jp
 import numpy as np
 
 from mogx.models.scene import SceneConfig, compile_scene, settled_piles
@@ -60,14 +59,14 @@ def backend_scene(scene: SceneConfig, backend: str) -> SceneConfig:
 
 
 @functools.partial(jax.jit, static_argnames="n_ticks")
-def _plan(p: policy.PolicyParams, keys, pile_top, hover_above_top_m, lift_z, n_ticks: int):
-    """Plan, schedule and controls of each grasp of `keys`: one compiled call for a block."""
+def _plan(p: policy.PolicyParams, seed, grasp_ids, pile_top, hover_above_top_m, lift_z, n_ticks: int):
+    """Key, plan, schedule and controls of each grasp: one compiled call for a block of ids."""
     def one(key):
         plan = policy.sample_plan(p, key)
         schedule = policy.make_schedule(p, plan, pile_top[plan.pile], hover_above_top_m, lift_z)
-        return plan, schedule, *policy.control_table(p, key, plan, schedule, n_ticks)
+        return key, plan, schedule, *policy.control_table(p, key, plan, schedule, n_ticks)
 
-    return jax.vmap(one)(keys)
+    return jax.vmap(one)(policy.grasp_keys(seed, grasp_ids))
 
 
 def _round_up(n: int, block: int) -> int:
@@ -102,17 +101,15 @@ class GraspEngine:
         grasp_ids = np.asarray(grasp_ids)
         n = len(grasp_ids)
         padded = np.resize(grasp_ids, _round_up(n, PLAN_BLOCK))  # one compiled shape for any shard
-        keys = policy.grasp_keys(self.seed, padded)
         layout = self.layout
-        lift_z = np.float32(policy.lift_z_m(self.config, layout.rim_z))
-        planned = _plan(self._policy, keys, jp.asarray(self.pile_top), policy.hover_above_top_m(layout.tip_below_wrist_m),
-                        lift_z,
-                        n_ticks=_round_up(self.n_ticks, TICK_BLOCK))
-        plan, schedule, wrist, fingers = (jax.tree.map(lambda a: np.asarray(a)[:n], part) for part in planned)
+        planned = _plan(self._policy, np.uint32(self.seed), padded.astype(np.uint32), self.pile_top.astype(np.float32),
+                        policy.hover_above_top_m(layout.tip_below_wrist_m),
+                        np.float32(policy.lift_z_m(self.config, layout.rim_z)), n_ticks=_round_up(self.n_ticks, TICK_BLOCK))
+        keys, plan, schedule, wrist, fingers = (jax.tree.map(lambda a: np.asarray(a)[:n], part) for part in planned)
         plan, schedule = plan._asdict(), schedule._asdict()
         starts = [self.initial_state(g, plan, schedule) for g in range(n)]
-        return Grasps(np.asarray(keys)[:n], plan, schedule, np.stack([s[0] for s in starts]),
-                      np.stack([s[1] for s in starts]), wrist, fingers)
+        return Grasps(keys, plan, schedule, np.stack([s[0] for s in starts]), np.stack([s[1] for s in starts]),
+                      wrist, fingers)
 
     def initial_state(self, g: int, plan: dict, schedule: dict):
         """(qpos, ctrl) of grasp g of a plan at the start of its descent."""

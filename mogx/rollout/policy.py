@@ -170,13 +170,15 @@ def max_ticks(config: GraspConfig, tip_below_wrist_m: float, rim_z: float, pile_
     n = len(tops)
     worst = GraspPlan(*(np.zeros(n) for _ in GraspPlan._fields))._replace(
         depth_m=np.full(n, config.depth_range_m[1]), stop_tick=np.full(n, config.stop_ticks[1], np.int32))
-    t_end = make_schedule(params(config), worst, tops, hover_above_top_m(tip_below_wrist_m),
-                          lift_z_m(config, rim_z)).t_end
+    # compiled: op by op, each of its few dozen operations would compile on its own
+    t_end = jax.jit(make_schedule)(params(config), worst, tops, hover_above_top_m(tip_below_wrist_m),
+                                   np.float32(lift_z_m(config, rim_z))).t_end
     return int(np.max(t_end)) + 1  # + 1: the grasps' own schedules are float32, whose ceil may round up once
 
 
 def tick_controls(p: PolicyParams, key, plan: GraspPlan, schedule: Schedule, tick, finger_target):
-    """Controls of one grasp at `tick`: (wrist target x, y, z, yaw; spread; new finger targets)."""
+    """Controls of one grasp at `tick`: (wrist target x, y, z, yaw; new finger targets). The spread's
+    target is the plan's throughout."""
     descend_z = jp.maximum(schedule.goal_z, schedule.hover_z - p.descend_m_per_tick * (tick + 1))
     lift_z = jp.minimum(schedule.lift_z, schedule.goal_z + p.lift_m_per_tick * (tick - schedule.t_close_end + 1))
     z = jp.where(tick < schedule.t_close_end, descend_z, lift_z)  # descend_z holds at the goal once there
@@ -186,7 +188,7 @@ def tick_controls(p: PolicyParams, key, plan: GraspPlan, schedule: Schedule, tic
     dx, dy = wiggle_offset(p, tick)
     stirring = tick < schedule.t_close_end
     wrist = jp.stack([plan.x_m + jp.where(stirring, dx, 0.0), plan.y_m + jp.where(stirring, dy, 0.0), z, plan.yaw_rad])
-    return wrist, plan.spread_rad, finger_target
+    return wrist, finger_target
 
 
 def control_table(p: PolicyParams, key, plan: GraspPlan, schedule: Schedule, n_ticks: int):
@@ -194,7 +196,7 @@ def control_table(p: PolicyParams, key, plan: GraspPlan, schedule: Schedule, n_t
     (n_ticks, 3)). They are open-loop, fixed by the key and the plan, so they are computed with the
     plan rather than once a tick while the physics runs."""
     def tick(target, t):
-        wrist, _, target = tick_controls(p, key, plan, schedule, t, target)
+        wrist, target = tick_controls(p, key, plan, schedule, t, target)
         return target, (wrist, target)
 
     _, (wrist, fingers) = jax.lax.scan(tick, jp.full(3, p.preshape_rad), jp.arange(n_ticks))

@@ -13,8 +13,8 @@ ranges, so a bad value raises ValueError naming the field.
 import dataclasses
 import typing
 
+from mogx.models import kinds
 from mogx.models.scene import BinConfig, SceneConfig
-from mogx.rollout import kinds
 from mogx.rollout.config import GraspConfig
 
 SCENE_FIXED = ("kind", "size", "timestep_s", "bin")  # set by the stream, the grasp config, or bin.FIELD
@@ -101,11 +101,9 @@ def parse_settings(assignments) -> dict:
 
 def kind_configs(kind: str, size: str, settings: dict | None = None, n_objects: int | None = None
                  ) -> tuple[GraspConfig, SceneConfig]:
-    """The configs of one kind and size on mogx's defaults: its own row of mogx.rollout.kinds (bin and
-    settings), then `settings`."""
-    scene = SceneConfig(kind, size, bin=kinds.kind_bin(kind, size))
-    if n_objects is not None:
-        scene = dataclasses.replace(scene, n_objects=n_objects)
+    """The configs of one kind and size on mogx's defaults: its own row of mogx.models.kinds (its bin,
+    which SceneConfig reads, and its settings), then `settings`."""
+    scene = SceneConfig(kind, size) if n_objects is None else SceneConfig(kind, size, n_objects)
     return apply_settings(GraspConfig(), scene, {**kinds.kind_settings(kind, size), **(settings or {})})
 
 

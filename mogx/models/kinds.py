@@ -3,14 +3,13 @@ kind and size, with the measurement that chose it (each on the same grasp ids ag
 defaults; docs/journal.md, "Settings per kind and size" and "Bins per kind", gives the tables and
 the commands).
 
-A run records the rows its streams used (run.json's kind_settings and scenes), so its data replays
-with them whatever this table says later; a run's --set overrides them.
+Plain data: a bin by its name in mogx.models.scene.BINS (SceneConfig reads it for a scene without
+a bin of its own), the routine as named settings (mogx.rollout.settings applies them in
+kind_configs). A run records the rows its streams used (run.json's kind_settings and scenes), so
+its data replays with them whatever this table says later; a run's --set overrides them.
 """
 
-import dataclasses
 from typing import NamedTuple
-
-from mogx.models.scene import BOWL_BIN, SMALL_BIN, SMOOTH_PLASTIC_FRICTION, BinConfig
 
 NARROW_SPREAD_RAD = (0.0, 0.5)  # F1 and F2 side by side opposite F3: a two-sided scoop
 # 3 x 2 kg: the BarrettHand's rated active load at each of three fingertips (barrett_constants, [BH-WIKI]),
@@ -18,14 +17,11 @@ NARROW_SPREAD_RAD = (0.0, 0.5)  # F1 and F2 side by side opposite F3: a two-side
 FINGERTIP_RATED_PUSH_N = 3 * 2.0 * 9.81
 SCOOP = {"spread_range_rad": NARROW_SPREAD_RAD}
 SCOOP_AND_PUSH = {**SCOOP, "wrist_push_n": FINGERTIP_RATED_PUSH_N}
-# The coins' bowl: a smooth plastic bowl whose floor slopes at 25 deg (tan 25 deg = 0.47, above the
-# coin's own friction of 0.4), so that they slide to its centre and heap up
-COIN_BOWL = dataclasses.replace(BOWL_BIN, slope_deg=25.0, friction=SMOOTH_PLASTIC_FRICTION)
 
 
 class Tuning(NamedTuple):
     settings: dict  # named settings (mogx/rollout/settings.py)
-    bin: BinConfig | None  # None: its size's bin (mogx.models.scene.size_bin)
+    bin: str | None  # a name in mogx.models.scene.BINS; None: its size's bin
     evidence: str
 
 
@@ -38,21 +34,21 @@ _POINTED_SMALL = ("already in the small sizes' bin: the scoop alone picks the sm
                   "up to the fingertips' rated load 5-8 times (48 grasps each)")
 KIND_TUNING: dict[tuple[str, str], Tuning] = {
     ("cone", "small"): Tuning(SCOOP_AND_PUSH, None, _POINTED_SMALL),
-    ("cone", "large"): Tuning(SCOOP, SMALL_BIN, _POINTED_LARGE),
+    ("cone", "large"): Tuning(SCOOP, "small", _POINTED_LARGE),
     ("square_pyramid", "small"): Tuning(SCOOP_AND_PUSH, None, _POINTED_SMALL),
-    ("square_pyramid", "large"): Tuning(SCOOP, SMALL_BIN, _POINTED_LARGE),
+    ("square_pyramid", "large"): Tuning(SCOOP, "small", _POINTED_LARGE),
     ("triangular_pyramid", "small"): Tuning(SCOOP_AND_PUSH, None, _POINTED_SMALL),
-    ("triangular_pyramid", "large"): Tuning(SCOOP, SMALL_BIN, _POINTED_LARGE),
-    ("bolt", "real"): Tuning({}, SMALL_BIN, "50 bolts (21 g, an 8 mm shank) spread thin in the large bin: 3.1 % "
+    ("triangular_pyramid", "large"): Tuning(SCOOP, "small", _POINTED_LARGE),
+    ("bolt", "real"): Tuning({}, "small", "50 bolts (21 g, an 8 mm shank) spread thin in the large bin: 3.1 % "
                                             "of 96 grasps there, 20.8 % in the small sizes' bin"),
-    ("strawberry", "real"): Tuning({}, SMALL_BIN, "25 mm across like the small shapes, and spread as thin in the "
+    ("strawberry", "real"): Tuning({}, "small", "25 mm across like the small shapes, and spread as thin in the "
                                                   "large bin: 2.1 % of 48 grasps there, 12.5 % in the small one"),
-    ("peanut", "real"): Tuning(SCOOP_AND_PUSH, BOWL_BIN, (
+    ("peanut", "real"): Tuning(SCOOP_AND_PUSH, "bowl", (
         "50 peanuts (1.5 g, 13 mm across) lie one layer deep in the small bin and slip out between the closing "
         "claw's fingers (benchmarks/trace_grasp.py: 9 inside at the closing's start, 0 at its end): 0 of 48 "
         "grasps there with the scoop and push; 30.2 % of 96 in the bowl, where the claw touches its walls at "
         "the end of 25-62 of 69-87 ticks; 10.4 % of 48 in the bowl with the arm's default 20 N push")),
-    ("coin", "real"): Tuning(SCOOP_AND_PUSH, COIN_BOWL, (
+    ("coin", "real"): Tuning(SCOOP_AND_PUSH, "coin_bowl", (
         "50 coins (1.75 mm thick) lie one layer deep in any bin whose floor holds them; in the smooth 25 deg "
         "bowl they heap up: 15.6 % of 96 grasps with the scoop and push; 6.2 % at 18 deg, 5.2 % at 30 deg, and "
         "at MuJoCo's default friction 1.0, which holds them where they fall, 2.1 % at 18 deg and 7.3 % at "
@@ -60,8 +56,8 @@ KIND_TUNING: dict[tuple[str, str], Tuning] = {
 }
 
 
-def kind_bin(kind: str, size: str) -> BinConfig | None:
-    """The bin of a kind and size: its row's, or None for its size's."""
+def kind_bin(kind: str, size: str) -> str | None:
+    """The name of a kind and size's own bin (mogx.models.scene.BINS), or None for its size's."""
     row = KIND_TUNING.get((kind, size))
     return row.bin if row else None
 
