@@ -32,22 +32,16 @@ ROOT = Path(__file__).resolve().parents[1]
 LOG_LINE = re.compile(r"mogx\.collect (\d+):(\d+):(\d+): attempts (\d+) successes (\d+)")
 
 
-def _collect(tree: Path, args: list, out: Path, profile: Path | None = None, quiet: bool = True):
+def _collect(tree: Path, args: list, out: Path, profile: Path | None = None, quiet: bool = True,
+             preset: str = "paper"):
+    """(wall s, stderr) of `python -m mogx.collect --preset PRESET ARGS` on the tree."""
     env = {**os.environ, "PYTHONPATH": str(tree), "JAX_PLATFORMS": "cpu"}
     prefix = [sys.executable] + (["-m", "cProfile", "-o", str(profile)] if profile else [])
-    command = prefix + ["-m", "mogx.collect", "--preset", "paper", *args, "--out", str(out), "--overwrite"]
+    command = prefix + ["-m", "mogx.collect", "--preset", preset, *args, "--out", str(out), "--overwrite"]
     start = time.perf_counter()
     result = subprocess.run(command + (["--quiet"] if quiet else []), env=env, cwd=tree, capture_output=True,
                             text=True, check=True)
     return time.perf_counter() - start, result.stderr
-
-
-def _collect_demo(tree: Path, out: Path) -> float:
-    env = {**os.environ, "PYTHONPATH": str(tree), "JAX_PLATFORMS": "cpu"}
-    start = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "mogx.collect", "--attempts", "1", "--quiet", "--out", str(out),
-                    "--overwrite"], env=env, cwd=tree, capture_output=True, check=True)
-    return time.perf_counter() - start
 
 
 def _profile_figures(path: Path) -> dict:
@@ -99,7 +93,7 @@ def main():
         for tree in trees:  # the piles, and anything else a first run does once per machine
             _collect(tree, ["--attempts", "1", "--seed", "5"], tmp / "warm")
             _collect(tree, ["--attempts", "1"], tmp / "warm")
-            _collect_demo(tree, tmp / "warm_demo")
+            _collect(tree, ["--attempts", "1"], tmp / "warm_demo", preset="demo")
         for i, tree in enumerate(trees):
             commit = subprocess.run(["git", "-C", str(tree), "rev-parse", "--short", "HEAD"], capture_output=True,
                                     text=True).stdout.strip()
@@ -118,7 +112,7 @@ def main():
                       f"{r.get('steady_grasps_per_s', float('nan')):.2f} grasps/s "
                       f"{r.get('steady_successes_per_s', float('nan')):.3f} successes/s", flush=True)
             if "startup" in what:
-                walls = [_collect_demo(tree, tmp / f"demo{i}_{k}") for k in range(3)]
+                walls = [_collect(tree, ["--attempts", "1"], tmp / f"demo{i}_{k}", preset="demo")[0] for k in range(3)]
                 entry["demo_startup_s"] = dict(median=statistics.median(walls), runs=walls)
                 print(f"{tree} ({commit}): demo start-up and one grasp, median of 3: "
                       f"{statistics.median(walls):.1f} s", flush=True)

@@ -34,8 +34,6 @@ This page is `python -m mogx.commands` (tests/test_docs.py checks it).
 def help_text(command: str) -> str:
     env = {**os.environ, "COLUMNS": str(WIDTH), "JAX_PLATFORMS": "cpu"}
     module, *sub = command.split()
-    if module == "mogx.rollout.setting_docs":
-        return "(no options: prints the table)\n"
     result = subprocess.run([sys.executable, "-m", module, *sub, "--help"], capture_output=True, text=True,
                             env=env, check=True)
     return result.stdout

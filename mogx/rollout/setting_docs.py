@@ -4,6 +4,7 @@ docs/settings.md is this table, printed by `python -m mogx.rollout.setting_docs`
 that every settable name has its row and that the page is the table.
 """
 
+import argparse
 import sys
 import typing
 
@@ -111,5 +112,13 @@ def reference_table() -> str:
     return "\n".join(lines) + "\n"
 
 
-if __name__ == "__main__":
+def main(argv=None) -> int:
+    argparse.ArgumentParser(prog="python -m mogx.rollout.setting_docs",
+                            description="Prints docs/settings.md's table: every setting --set reaches, with its "
+                                        "class, value, default, unit, meaning and source.").parse_args(argv)
     sys.stdout.write(reference_table())
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
