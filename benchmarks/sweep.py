@@ -8,6 +8,8 @@ The first row of each kind is the base: the defaults with every --set applied. E
 any GraspConfig or SceneConfig field, `bin.FIELD`) to the base. Every row runs grasp
 ids 0..n-1 of seed 0 on native, so rows differ only by their settings. Prints a
 markdown table and writes benchmarks/results/NAME.json with the command line.
+`--hand-only` leaves out the kinds' own settings (mogx/models/kinds.py, Hand.kind_settings; a kind's own
+bin stays): the rows a kind's own settings are chosen from.
 `--types` also labels each row's successes by the paper's grasp types (mogx.analysis.types,
 the rules `python -m mogx.analyze` reports) and prints each type's share of them.
 """
@@ -49,8 +51,8 @@ def type_counts(rows: dict, hand: str = "barrett") -> dict:
 
 
 def run_row(kind: str, size: str, settings: dict, grasps: int, batch: int, types: bool = False,
-            hand: str = "barrett") -> dict:
-    grasp, scene = kind_configs(kind, size, settings, hand=hand)
+            hand: str = "barrett", kind_own: bool = True) -> dict:
+    grasp, scene = kind_configs(kind, size, settings, hand=hand, kind_own=kind_own)
     engine = GraspEngine(scene, grasp, seed=0, backend="native", batch_size=batch)
     start = time.perf_counter()
     rows = engine.run(np.arange(grasps))
@@ -72,6 +74,9 @@ def main():
     parser.add_argument("--variant", action="append", default=[], metavar="'NAME=VALUE ...'",
                         help="a row: these settings on top of the base (repeatable)")
     parser.add_argument("--no-base", action="store_true", help="run the variants only")
+    parser.add_argument("--hand-only", action="store_true",
+                        help="rows without the kinds' own settings (mogx.models.kinds, Hand.kind_settings): the "
+                             "hand's own and the row's, as a kind's own are chosen")
     parser.add_argument("--types", action="store_true", help="label the successes by grasp type too")
     parser.add_argument("--name", type=result_name, default="sweep", help="results file: benchmarks/results/NAME.json")
     args = parser.parse_args()
@@ -91,15 +96,16 @@ def main():
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for kind, size in args.kinds:
         for label, settings in variants:
-            row = run_row(kind, size, {**base, **settings}, args.grasps, args.batch, args.types, args.hand)
+            row = run_row(kind, size, {**base, **settings}, args.grasps, args.batch, args.types, args.hand,
+                          kind_own=not args.hand_only)
             results.append(dict(kind=kind, size=size, variant=label, settings={**base, **settings}, **row))
             hist = "/".join(map(str, row["held_hist"]))
             print(f"| {kind} | {size} | {label} | {row['success_rate']:.1%} | {hist} | {row['diverged']} | "
                   f"{row['thrown_out']} | {row['grasps_per_s']:.2f} |", flush=True)
             if args.types:
                 print("|  |  |  | types: " + ", ".join(f"{t} {c}" for t, c in row["types"].items() if c) + " |")
-            save(args.name, dict(command=command_line("benchmarks/sweep.py"), hand=args.hand,
-                                 grasps=args.grasps, base=base, rows=results), show=False)
+            save(args.name, dict(command=command_line("benchmarks/sweep.py"), hand=args.hand, grasps=args.grasps,
+                                 kind_own=not args.hand_only, base=base, rows=results), show=False)
 
 
 if __name__ == "__main__":

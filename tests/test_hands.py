@@ -249,10 +249,20 @@ def test_shadow_objects_resting_near_the_palm_are_a_funnel():
     ([{"b_tip": PRESS, "c_tip": PRESS, "a_tip": PRESS}], "multi_finger_pinch"),  # A's tip facing B's and C's
     ([{"b_side": PRESS, "c_side": PRESS}], "abduction_clip"),  # the scissor closes B on C
     ([{"palm": PRESS, "a_proximal": PRESS}], "finger_palm_clip"),
+    ([{"a_tip": PRESS, "b_tip": PRESS}], "fingertip_fingertip_pinch"),  # A's tip against B's
+    ([{"a_tip": PRESS, "b_middle": PRESS}], "fingertip_finger_pinch"),  # A's tip on B's middle link: lateral
+    ([{"a_middle": PRESS, "b_middle": PRESS}], "finger_finger_clip"),  # two opposed links' faces, no tip, no palm
 ])
 def test_robotiq_grasps_built_from_the_papers_words(objects, expected):
     # flexion 0.2: joint 1 at 0.51 rad, where A's pad faces B's and C's (142 deg apart)
     assert _label(_grasp("robotiq3f", objects, flex=0.2, opposition=robotiq3f.SCISSOR_PARALLEL_RAD)) == expected
+
+
+def test_robotiq_objects_resting_near_the_palm_are_a_funnel():
+    """Objects resting on the three proximal phalanges by the palm, the fingers half closed: a funnel."""
+    objects = [{"a_proximal": REST, "palm": REST}, {"b_proximal": REST}, {"c_proximal": REST}]
+    assert _label(_grasp("robotiq3f", objects, flex=0.6, opposition=robotiq3f.SCISSOR_PARALLEL_RAD,
+                         depth_mm=25.0)) == "funnel"
 
 
 def test_two_tripods_are_multiple_tripods_a_combination_the_barrett_lacks():
