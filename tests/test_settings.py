@@ -124,6 +124,30 @@ def test_a_kind_with_a_bin_of_its_own_gets_it_and_a_bin_setting_changes_that_one
     assert bolt.bin_config == dataclasses.replace(SMALL_BIN, wall_height_m=0.12)
 
 
+def test_a_named_bin_as_settings_is_that_bin_whatever_the_kinds_own():
+    from mogx.models.scene import BINS, bin_settings
+
+    for kind, size in (("cuboid", "small"), ("cone", "large"), ("coin", "real")):  # the size's, the kind's own
+        _, scene = apply_settings(GraspConfig(), SceneConfig(kind, size), bin_settings("heap"))
+        assert scene.bin_config == BINS["heap"], (kind, size)
+    # a heap: a steeper floor and a narrower bin than any bin the Barrett's kinds use, its rim above the slope
+    assert BINS["heap"].slope_deg > max(BINS[n].slope_deg for n in ("large", "small", "bowl", "coin_bowl"))
+    assert BINS["heap"].rim_above_slope_m > 0.05
+
+
+def test_a_hands_kind_rows_are_left_out_on_request_and_its_own_settings_stay():
+    from mogx.models import hands
+    from mogx.rollout.settings import kind_configs
+
+    shadow = hands.hand("shadow")
+    kind, size = next(iter(shadow.kind_settings))
+    own_grasp, own_scene = kind_configs(kind, size, hand="shadow")
+    grasp, scene = kind_configs(kind, size, hand="shadow", kind_own=False)
+    assert (own_grasp, own_scene) != (grasp, scene)
+    assert grasp.preshape_rad == shadow.settings["preshape_rad"] == own_grasp.preshape_rad
+    assert scene.bin_config == SceneConfig(kind, size).bin_config
+
+
 def test_solver_settings_reach_the_compiled_model_and_bad_ones_name_the_choices():
     import mujoco
 

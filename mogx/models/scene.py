@@ -104,8 +104,21 @@ BOWL_BIN = BinConfig(inner_m=0.20, flat_m=0.06)
 # The coins' bowl: a smooth plastic bowl whose floor slopes at 25 deg (tan 25 deg = 0.47, above the
 # coin's own friction of 0.4), so that they slide to its centre and heap up
 COIN_BOWL = dataclasses.replace(BOWL_BIN, slope_deg=25.0, friction=SMOOTH_PLASTIC_FRICTION)
+# Heaping bowls for the hands smaller than the BarrettHand (Hand.kind_settings in mogx/models/hands): 50
+# objects spread one or two layers deep over the bins above, and the Shadow hand's and the Robotiq's fingers,
+# open, stand on the floor with the palm above the pile (benchmarks/trace_grasp.py); a smooth bowl whose floor
+# slopes at 30 deg heaps them under the hand, as the bowl of the paper's human demonstrations held 30-50.
+# Its walls stand 12 cm so that a heap on a 30 deg slope stays in (6.8 cm above the slope's edge).
+HEAP_BOWL = BinConfig(inner_m=0.24, flat_m=0.06, slope_deg=30.0, wall_height_m=0.12, friction=SMOOTH_PLASTIC_FRICTION)
+NARROW_HEAP_BOWL = dataclasses.replace(HEAP_BOWL, inner_m=0.20)  # the Shadow hand's fingertips reach its walls
 # The bins by name: mogx.models.kinds gives the kinds and sizes with a bin of their own theirs
-BINS = {"large": BinConfig(), "small": SMALL_BIN, "bowl": BOWL_BIN, "coin_bowl": COIN_BOWL}
+BINS = {"large": BinConfig(), "small": SMALL_BIN, "bowl": BOWL_BIN, "coin_bowl": COIN_BOWL, "heap": HEAP_BOWL,
+        "narrow_heap": NARROW_HEAP_BOWL}
+
+
+def bin_settings(name: str) -> dict:
+    """A bin of BINS as named settings (`bin.FIELD`: value), as a hand's kind settings give a bin."""
+    return {f"bin.{field.name}": getattr(BINS[name], field.name) for field in dataclasses.fields(BinConfig)}
 
 
 def size_bin(size: str) -> BinConfig:

@@ -21,6 +21,7 @@ import mujoco
 import numpy as np
 
 from mogx.models.hand import HAND_COLLISION, Finger, Hand, Link, Opposition, load_package_model, mount_package_hand
+from mogx.models.scene import bin_settings
 
 ASSETS = Path(__file__).parent / "assets"
 PREFIX = "rq_"  # mogx's, added when robosuite's gripper is attached
@@ -137,6 +138,31 @@ def _finger(finger: str) -> Finger:
                   pose=((joints[0], FLEX_GAIN),), flex_joints=joints, other_geoms=(f"{geom}_l0",))
 
 
+# Settings per kind and size: each the best of four rows on grasp ids 0-31 (the hand's own, the narrow heap,
+# the heap, the heap with the fingers closer at the start), taken where it picks at least 2 more of the 32
+# than the hand's own (`benchmarks/sweep.py --hand robotiq3f --hand-only`,
+# benchmarks/results/sweep_robotiq3f_kinds.json; docs/journal.md, "Settings per kind and size for the other
+# hands"). Open, its fingertips stand 0.21 m below the wrist, on the floor under a pile of 50 one or two layers
+# deep, the palm 7 cm above it (benchmarks/trace_grasp.py); a heap (mogx.models.scene.HEAP_BOWL) meets them.
+HEAP, NARROW_HEAP = bin_settings("heap"), bin_settings("narrow_heap")
+CLOSER = {"preshape_rad": 0.35}  # joint 1 at 0.89 rad
+KIND_SETTINGS = {
+    ("sphere", "small"): NARROW_HEAP,  # 0 -> 6 of 32
+    ("sphere", "large"): {**HEAP, **CLOSER},  # 11 -> 23
+    ("hemisphere", "large"): NARROW_HEAP,  # 1 -> 15
+    ("cuboid", "large"): HEAP,  # 0 -> 4
+    ("cone", "large"): NARROW_HEAP,  # 0 -> 10
+    ("square_pyramid", "large"): NARROW_HEAP,  # 2 -> 20
+    ("triangular_pyramid", "large"): NARROW_HEAP,  # 0 -> 7
+    ("cylinder", "small"): NARROW_HEAP,  # 2 -> 4
+    ("cylinder", "large"): HEAP,  # 4 -> 8
+    ("hexagonal_prism", "large"): HEAP,  # 6 -> 8
+    ("triangular_prism", "small"): NARROW_HEAP,  # 2 -> 5
+    ("triangular_prism", "large"): HEAP,  # 2 -> 16
+    ("rectangular_prism", "small"): NARROW_HEAP,  # 2 -> 5
+    ("torus", "large"): {**HEAP, **CLOSER},  # 1 -> 4
+}
+
 JOINTS = (PREFIX + "palm_finger_1_joint", PREFIX + "palm_finger_2_joint") + tuple(
     f"{PREFIX}{FINGERS[f]}_joint_{i}" for f in FINGERS for i in (1, 2, 3))
 
@@ -163,4 +189,5 @@ ROBOTIQ3F = Hand(
     # large cuboids, cylinders, rectangular prisms and small spheres 0, 8.3, 22.9 and 2.1 % of 48 grasps
     # against 0, 0, 12.5 and 8.3 % with the whole scissor range at 0.3 (benchmarks/results/sweep_robotiq3f.json)
     settings={"spread_range_rad": (SCISSOR_PARALLEL_RAD, SCISSOR_RANGE_RAD[1]), "preshape_rad": 0.2},
+    kind_settings=KIND_SETTINGS,
 )

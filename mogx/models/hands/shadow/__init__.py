@@ -22,6 +22,7 @@ import mujoco
 import numpy as np
 
 from mogx.models.hand import HAND_COLLISION, Finger, Hand, Link, Opposition, load_package_model, mount_package_hand
+from mogx.models.scene import bin_settings
 
 ASSETS = Path(__file__).parent / "assets"
 PACKAGE_PREFIX = "robot0:"  # the package's prefix of every name
@@ -38,9 +39,13 @@ THJ4_RANGE_RAD = (-1.047, 1.047)
 THUMB_ABDUCTION_GAIN = THJ3_RANGE_RAD[1] / FLEX_RANGE_RAD[1]
 # The mount: the palm's box (C_palm0, half thickness 11.1 mm along the package palm's y) is turned so its
 # palmar side (-y) faces down and the fingers (+z) run along the wrist frame's x; the carriage's axis
-# stands over the middle of the palm at the knuckles' height (package palm frame (0.011, 0, 0.07)),
-# the palm's mid-plane 30 mm below the wrist.
-PALM_POINT_UNDER_WRIST_M = (0.011, 0.0, 0.07)
+# stands over the proximal phalanges, 35 mm beyond the knuckles (package palm frame (0.011, 0, 0.13); the
+# knuckles are at z = 0.095), the middle of what the curling fingers and the thumb close on, as the
+# Barrett's axis stands over the middle of its three fingers; the palm's mid-plane 30 mm below the wrist.
+# Over the palm (z = 0.07) the fingers closed in front of the pile's centre: hemispheres small 0 of 32
+# grasps against 8 over the phalanges (benchmarks/results/sweep_shadow_kinds.json's base rows, and the
+# journal's "Settings per kind and size for the other hands").
+PALM_POINT_UNDER_WRIST_M = (0.011, 0.0, 0.13)
 PALM_MID_BELOW_WRIST_M = 0.03
 PALM_HALF_THICK_M = 0.0111
 # the last 10 mm of a distal phalanx (26 mm from its joint to the tip, the thumb's 27.5) is its fingertip
@@ -102,12 +107,25 @@ def _thumb() -> Finger:
                   pose=((P + "THJ3", THUMB_ABDUCTION_GAIN), (P + "THJ0", -1.0)), flex_joints=(P + "THJ3", P + "THJ0"))
 
 
-# The large pointed shapes in a 0.20 m bin (their own, the small sizes', is 0.26 m): a pile twice as deep
-# that the fingers can scoop under; on 48 grasps each, large cones 12.5 % against 2.1 %, square pyramids
-# 10.4 % against 2.1 %, triangular pyramids 6.2 % against 0 % (0.16 m: 0-2.1 %); the small ones stay at
-# 0 % in any of the three (benchmarks/results/sweep_shadow_bins.json, sweep_shadow_pointed.json)
-NARROW_BIN = {"bin.inner_m": 0.20}
-POINTED_LARGE_IN_A_NARROW_BIN = {(kind, "large"): NARROW_BIN for kind in ("cone", "square_pyramid", "triangular_pyramid")}
+# Settings per kind and size: each the best of four rows on grasp ids 0-31 (the hand's own, the narrow heap,
+# the heap, the heap with the thumb opposed and a shallower aim), taken where it picks at least 2 more of the
+# 32 than the hand's own (`benchmarks/sweep.py --hand shadow --hand-only`, benchmarks/results/sweep_shadow_kinds.json;
+# docs/journal.md, "Settings per kind and size for the other hands"). 50 large objects lie one or two layers
+# deep in the bins sized for the BarrettHand; a heap (mogx.models.scene.HEAP_BOWL) lifts most large kinds.
+HEAP, NARROW_HEAP = bin_settings("heap"), bin_settings("narrow_heap")
+# the thumb's base rotated under the fingers (THJ4 0.45-1.047 rad), the palm aimed 0-4 cm below the top
+OPPOSED_THUMB = {"spread_range_rad": (1.5, THJ4_RANGE_RAD[1] - THJ4_RANGE_RAD[0]), "depth_range_m": (0.0, 0.04)}
+KIND_SETTINGS = {
+    ("sphere", "large"): {**HEAP, **OPPOSED_THUMB},  # 5 -> 10 of 32
+    ("hemisphere", "large"): HEAP,  # 8 -> 11
+    ("cone", "large"): HEAP,  # 1 -> 12
+    ("square_pyramid", "large"): HEAP,  # 2 -> 12
+    ("triangular_pyramid", "large"): HEAP,  # 0 -> 8
+    ("cylinder", "large"): NARROW_HEAP,  # 10 -> 15
+    ("hexagonal_prism", "large"): NARROW_HEAP,  # 6 -> 14
+    ("triangular_prism", "large"): HEAP,  # 8 -> 13
+    ("torus", "small"): HEAP,  # 3 -> 7
+}
 
 JOINTS = tuple(f"{P}{f.upper()}J{i}" for f in FINGERS[:3] for i in (3, 2, 1, 0)) + tuple(
     f"{P}LFJ{i}" for i in (4, 3, 2, 1, 0)) + tuple(f"{P}THJ{i}" for i in (4, 3, 2, 1, 0))
@@ -134,5 +152,5 @@ SHADOW = Hand(
     # the opposition's whole range; fingers half open at the start (0.5 rad at each of J2, J1, J0: the
     # Barrett's 0.9 curls them into a hook that stands on the pile, 3 of 32 large spheres; 0.3: 4, 0.5: 6)
     settings={"spread_range_rad": (0.0, THJ4_RANGE_RAD[1] - THJ4_RANGE_RAD[0]), "preshape_rad": 0.5},
-    kind_settings=POINTED_LARGE_IN_A_NARROW_BIN,
+    kind_settings=KIND_SETTINGS,
 )
