@@ -254,7 +254,7 @@ def test_shadow_objects_resting_near_the_palm_are_a_funnel():
     ([{"a_middle": PRESS, "b_middle": PRESS}], "finger_finger_clip"),  # two opposed links' faces, no tip, no palm
 ])
 def test_robotiq_grasps_built_from_the_papers_words(objects, expected):
-    # flexion 0.2: joint 1 at 0.51 rad, where A's pad faces B's and C's (142 deg apart)
+    # flexion 0.2: joint 1 at 0.33 rad, where A's pad faces B's and C's (142 deg apart)
     assert _label(_grasp("robotiq3f", objects, flex=0.2, opposition=robotiq3f.SCISSOR_PARALLEL_RAD)) == expected
 
 

@@ -145,7 +145,7 @@ def _finger(finger: str) -> Finger:
 # hands"). Open, its fingertips stand 0.21 m below the wrist, on the floor under a pile of 50 one or two layers
 # deep, the palm 7 cm above it (benchmarks/trace_grasp.py); a heap (mogx.models.scene.HEAP_BOWL) meets them.
 HEAP, NARROW_HEAP = bin_settings("heap"), bin_settings("narrow_heap")
-CLOSER = {"preshape_rad": 0.35}  # joint 1 at 0.89 rad
+CLOSER = {"preshape_rad": 0.35}  # joint 1 at 0.58 rad (FLEX_GAIN 1.64 a radian of flexion)
 KIND_SETTINGS = {
     ("sphere", "small"): NARROW_HEAP,  # 0 -> 6 of 32
     ("sphere", "large"): {**HEAP, **CLOSER},  # 11 -> 23
@@ -185,7 +185,7 @@ ROBOTIQ3F = Hand(
     reach_sites=tuple(f"{PREFIX}{f}_tip" for f in FINGERS),
     reach_joints=tuple(f"{PREFIX}{FINGERS[f]}_joint_3" for f in FINGERS), reach_margin_m=REACH_MARGIN_M,
     lift_offset_m=PALM_BACK_M + PALM_FACE_M,
-    # B and C from parallel to apart, the fingers a little open (joint 1 at 0.2 x 2.55 = 0.51 rad): over
+    # B and C from parallel to apart, the fingers a little open (joint 1 at 0.2 x 1.64 = 0.33 rad): over
     # large cuboids, cylinders, rectangular prisms and small spheres 0, 8.3, 22.9 and 2.1 % of 48 grasps
     # against 0, 0, 12.5 and 8.3 % with the whole scissor range at 0.3 (benchmarks/results/sweep_robotiq3f.json)
     settings={"spread_range_rad": (SCISSOR_PARALLEL_RAD, SCISSOR_RANGE_RAD[1]), "preshape_rad": 0.2},

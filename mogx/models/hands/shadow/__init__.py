@@ -42,9 +42,10 @@ THUMB_ABDUCTION_GAIN = THJ3_RANGE_RAD[1] / FLEX_RANGE_RAD[1]
 # stands over the proximal phalanges, 35 mm beyond the knuckles (package palm frame (0.011, 0, 0.13); the
 # knuckles are at z = 0.095), the middle of what the curling fingers and the thumb close on, as the
 # Barrett's axis stands over the middle of its three fingers; the palm's mid-plane 30 mm below the wrist.
-# Over the palm (z = 0.07) the fingers closed in front of the pile's centre: hemispheres small 0 of 32
-# grasps against 8 over the phalanges (benchmarks/results/sweep_shadow_kinds.json's base rows, and the
-# journal's "Settings per kind and size for the other hands").
+# Over the palm (z = 0.07) the fingers closed in front of the pile's centre: small hemispheres 1 of 96
+# grasps against 17, small spheres 14 against 41 (benchmarks/results/success_by_kind_shadow.json against
+# success_by_kind_shadow_heaps.json, kinds without settings of their own; docs/journal.md, "Settings per
+# kind and size for the other hands").
 PALM_POINT_UNDER_WRIST_M = (0.011, 0.0, 0.13)
 PALM_MID_BELOW_WRIST_M = 0.03
 PALM_HALF_THICK_M = 0.0111
