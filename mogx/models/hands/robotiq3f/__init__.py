@@ -146,20 +146,29 @@ def _finger(finger: str) -> Finger:
 # deep, the palm 7 cm above it (benchmarks/trace_grasp.py); a heap (mogx.models.scene.HEAP_BOWL) meets them.
 HEAP, NARROW_HEAP = bin_settings("heap"), bin_settings("narrow_heap")
 CLOSER = {"preshape_rad": 0.35}  # joint 1 at 0.58 rad (FLEX_GAIN 1.64 a radian of flexion)
+# B and C turned towards each other (its pinch side of the scissor), in the narrow heap: of 32, the small
+# hemispheres and tori 3 each against 0, square and triangular pyramids 2 against 0, hexagonal prisms 4
+# against 2 (benchmarks/results/sweep_robotiq3f_small_pinch.json, sweep_robotiq3f_small_pinch_more.json)
+PINCH = {"spread_range_rad": (SCISSOR_RANGE_RAD[0], 0.2)}
 KIND_SETTINGS = {
     ("sphere", "small"): NARROW_HEAP,  # 0 -> 6 of 32
     ("sphere", "large"): {**HEAP, **CLOSER},  # 11 -> 23
+    ("hemisphere", "small"): {**NARROW_HEAP, **PINCH},  # 0 -> 3
     ("hemisphere", "large"): NARROW_HEAP,  # 1 -> 15
     ("cuboid", "large"): HEAP,  # 0 -> 4
     ("cone", "large"): NARROW_HEAP,  # 0 -> 10
+    ("square_pyramid", "small"): {**NARROW_HEAP, **PINCH},  # 0 -> 2
     ("square_pyramid", "large"): NARROW_HEAP,  # 2 -> 20
+    ("triangular_pyramid", "small"): {**NARROW_HEAP, **PINCH},  # 0 -> 2
     ("triangular_pyramid", "large"): NARROW_HEAP,  # 0 -> 7
     ("cylinder", "small"): NARROW_HEAP,  # 2 -> 4
     ("cylinder", "large"): HEAP,  # 4 -> 8
+    ("hexagonal_prism", "small"): {**NARROW_HEAP, **PINCH},  # 2 -> 4
     ("hexagonal_prism", "large"): HEAP,  # 6 -> 8
     ("triangular_prism", "small"): NARROW_HEAP,  # 2 -> 5
     ("triangular_prism", "large"): HEAP,  # 2 -> 16
     ("rectangular_prism", "small"): NARROW_HEAP,  # 2 -> 5
+    ("torus", "small"): {**NARROW_HEAP, **PINCH},  # 0 -> 3
     ("torus", "large"): {**HEAP, **CLOSER},  # 1 -> 4
 }
 
