@@ -22,6 +22,7 @@ import numpy as np
 from _common import command_line, positive_int, result_name, save
 from mogx.analysis.types import TYPES, label_all
 from mogx.dataset import held_histogram
+from mogx.models import hands
 from mogx.models.objects import check_size
 from mogx.rollout.engine import GraspEngine
 from mogx.rollout.settings import kind_configs, parse_settings
@@ -66,7 +67,7 @@ def run_row(kind: str, size: str, settings: dict, grasps: int, batch: int, types
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--hand", default="barrett", help="one of barrett, shadow, robotiq3f (mogx.models.hands)")
+    parser.add_argument("--hand", default=hands.DEFAULT, help=f"one of {', '.join(hands.NAMES)} (mogx.models.hands)")
     parser.add_argument("--kinds", type=kinds_arg, default=[("cuboid", "large")], help="KIND/SIZE,...")
     parser.add_argument("--grasps", type=positive_int, default=32)
     parser.add_argument("--batch", type=positive_int, default=32)
@@ -86,7 +87,7 @@ def main():
         variants += [(text, parse_settings(text.split())) for text in args.variant]
         for kind, size in args.kinds:  # every row's configs are valid before anything runs
             for _, settings in variants:
-                kind_configs(kind, size, {**base, **settings}, hand=args.hand)
+                kind_configs(kind, size, {**base, **settings}, hand=args.hand, kind_own=not args.hand_only)
     except ValueError as error:
         parser.error(str(error))
     if not variants:

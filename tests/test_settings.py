@@ -232,3 +232,19 @@ def test_every_setting_has_its_reference_row_and_the_page_is_the_table():
     assert all(meaning and source for _, meaning, source in SETTING_DOCS.values())
     page = (Path(__file__).resolve().parents[1] / "docs" / "settings.md").read_text()
     assert reference_table() in page, "docs/settings.md is not `python -m mogx.rollout.setting_docs`'s table"
+
+
+def test_a_heaping_bowl_piles_fifty_large_objects_deeper_under_the_hand_than_their_bin():
+    """The heaps' reason (mogx.models.scene.HEAP_BOWL): 50 large objects, settled, lie higher and more of
+    them within 6 cm of the bin's centre (under the hand) than in their own 0.32 m bin."""
+    from mogx.models.scene import BINS, compile_scene, object_qpos_slice, settled_piles
+
+    def pile(config):
+        model = compile_scene(config)
+        xyz = settled_piles(model, config, [0, 1])[:, object_qpos_slice(model)].reshape(2, -1, 7)[..., :3]
+        return xyz[..., 2].max(1).mean(), (np.hypot(xyz[..., 0], xyz[..., 1]) < 0.06).sum(1).mean()
+
+    for kind in ("cuboid", "sphere"):
+        top_bin, near_bin = pile(SceneConfig(kind, "large"))
+        top_heap, near_heap = pile(SceneConfig(kind, "large", bin=BINS["heap"]))
+        assert top_heap > top_bin + 0.01 and near_heap > 1.3 * near_bin, kind

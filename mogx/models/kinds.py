@@ -64,11 +64,12 @@ def kind_bin(kind: str, size: str) -> str | None:
     return row.bin if row else None
 
 
-def kind_settings(kind: str, size: str, hand: str = "barrett") -> dict:
+def kind_settings(kind: str, size: str, hand: str = "barrett", kind_own: bool = True) -> dict:
     """The named settings of a kind and size with a hand: the hand's own (mogx.models.hand.Hand.settings),
     then the kind's: for the BarrettHand its row here, for another hand its own Hand.kind_settings (the
-    bins of this table are every hand's)."""
+    bins of this table are every hand's). kind_own=False leaves the kind's settings out, the hand's alone:
+    the rows a kind's own are chosen against."""
     row = KIND_TUNING.get((kind, size))
     described = hands.hand(hand)
     own = dict(row.settings) if row and hand == "barrett" else described.kind_settings.get((kind, size), {})
-    return {**described.settings, **own}
+    return {**described.settings, **(own if kind_own else {})}

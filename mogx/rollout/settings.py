@@ -13,7 +13,7 @@ ranges, so a bad value raises ValueError naming the field.
 import dataclasses
 import typing
 
-from mogx.models import hands, kinds
+from mogx.models import kinds
 from mogx.models.scene import BinConfig, SceneConfig
 from mogx.rollout.config import GraspConfig
 
@@ -105,8 +105,7 @@ def kind_configs(kind: str, size: str, settings: dict | None = None, n_objects: 
     (its bin, which SceneConfig reads, and its settings) and the hand's settings, then `settings`. With
     kind_own=False the kind's own settings are left out (its bin stays), as a kind's own are measured."""
     scene = SceneConfig(kind, size, hand=hand) if n_objects is None else SceneConfig(kind, size, n_objects, hand=hand)
-    own = kinds.kind_settings(kind, size, hand) if kind_own else dict(hands.hand(hand).settings)
-    return apply_settings(GraspConfig(), scene, {**own, **(settings or {})})
+    return apply_settings(GraspConfig(), scene, {**kinds.kind_settings(kind, size, hand, kind_own), **(settings or {})})
 
 
 def apply_settings(grasp: GraspConfig, scene: SceneConfig, settings: dict) -> tuple[GraspConfig, SceneConfig]:
