@@ -22,10 +22,10 @@ from mogx.analysis import cluster as clustering
 from mogx.analysis.features import feature_matrix, feature_names, grasp_records, part_touch
 from mogx.analysis.types import (PAPER_NAMES, TYPES, Thresholds, contained, function_conditions,
                                  grasp_of, grasp_types, label_name, one_short, shape_conditions)
-from mogx.models import barrett_constants as bh
+from mogx.models.hands.barrett import barrett_constants as bh
 from mogx.models.scene import SceneConfig, compile_scene
 from mogx.rollout.config import GraspConfig
-from mogx.models.barrett import BARRETT
+from mogx.models.hands.barrett import BARRETT
 from mogx.models.hand_kinematics import finger_angles_rad
 from mogx.rollout.evaluate import evaluate
 

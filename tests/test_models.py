@@ -8,7 +8,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from mogx.models import barrett_constants as bh
+from mogx.models.hands.barrett import barrett_constants as bh
 from mogx.models import wrist
 from mogx.models.objects import OBJECT_KINDS, Part, add_object, object_model, sizes_of
 from mogx.models.scene import (SMOOTH_PLASTIC_FRICTION, SceneConfig, BinConfig, add_hand, compile_scene, settle,

@@ -65,7 +65,7 @@ def test_an_older_data_set_opens_with_its_contact_bits_as_parts(tmp_path, versio
     import h5py
 
     import mogx.dataset
-    from mogx.models.barrett import BARRETT
+    from mogx.models.hands.barrett import BARRETT
 
     names = record.names_of_version(version)
     assert ("hand_force_n" in names) == (version == 2) and record.SCHEMA_VERSION == 3

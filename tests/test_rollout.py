@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import golden
-from mogx.models import barrett_constants as bh
+from mogx.models.hands.barrett import barrett_constants as bh
 from mogx.models.scene import SceneConfig
 from mogx.rollout import policy
 from mogx.rollout.config import GraspConfig

@@ -15,8 +15,8 @@ import pytest
 
 from mogx.analysis.types import (PAPER_BARRETT_NA, PAPER_BARRETT_TYPES, TYPES, Thresholds, explain, grasp_types,
                                  label_name, one_short, read_grasp)
-from mogx.models import barrett_constants as bh
-from mogx.models.barrett import BARRETT, closing_directions_rad
+from mogx.models.hands.barrett import barrett_constants as bh
+from mogx.models.hands.barrett import BARRETT, closing_directions_rad
 from mogx.rollout import record as schema
 
 PART_NAMES = BARRETT.part_names

@@ -15,7 +15,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from mogx.models import barrett_constants as bh
+from mogx.models.hands.barrett import barrett_constants as bh
 from mogx.models import kinds
 from mogx.models import hands, wrist
 from mogx.models.hand import BIN_BIT, HAND_BIT, OBJECT_BIT, set_hand_contact

@@ -10,7 +10,7 @@ from mogx.models.hand import Hand
 DEFAULT = "barrett"
 # name -> (module, attribute, the pip extra its model needs or None)
 _WHERE = {
-    "barrett": ("mogx.models.barrett", "BARRETT", None),
+    "barrett": ("mogx.models.hands.barrett", "BARRETT", None),
     "shadow": ("mogx.models.hands.shadow", "SHADOW", None),
     "robotiq3f": ("mogx.models.hands.robotiq3f", "ROBOTIQ3F", None),
 }

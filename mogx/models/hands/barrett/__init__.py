@@ -20,7 +20,7 @@ The hand is mounted on the wrist carriage (mogx/models/wrist.py), palm down.
 import mujoco
 import numpy as np
 
-from mogx.models import barrett_constants as bh
+from mogx.models.hands.barrett import barrett_constants as bh
 from mogx.models.hand import HAND_COLLISION, Finger, Hand, Link, Opposition
 from mogx.models.wrist import add_inertia_only
 
@@ -178,7 +178,7 @@ def closing_directions_rad(spread_rad: float) -> np.ndarray:
 
 BARRETT = Hand(
     name="barrett", title="BarrettHand BH8-282",
-    source="built from the published D-H table, ranges, gearing and loads (mogx/models/barrett_constants.py)",
+    source="built from the published D-H table, ranges, gearing and loads (mogx/models/hands/barrett/barrett_constants.py)",
     licence="mogx's own model (MIT, as mogx)",
     build=build, fingers=tuple(_finger(k) for k in bh.FINGERS),
     opposition=Opposition(
