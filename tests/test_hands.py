@@ -69,6 +69,23 @@ def test_the_shadow_hand_keeps_its_package_kinematics():
     assert model.body_subtreemass[model.body(shadow.SHADOW.palm_body).id] == pytest.approx(0.611, abs=1e-3)
 
 
+def test_each_shadow_fingers_pad_is_where_the_package_puts_its_touch_plate():
+    """The package's own fingertip touch sites (Tch_fftip ... Tch_thtip) are plates on the distal pads: the
+    fingers' at -y of their links, the thumb's at -x. The description's palmar side of each distal link,
+    which names the contact parts and reads the opposition, is that plate's side."""
+    model = hand_alone("shadow")
+    for finger in shadow.SHADOW.fingers:
+        distal = finger.links[-1]
+        plate = model.site_pos[model.site(f"{shadow.P}Tch_{finger.name}tip").id]
+        across = plate - (plate @ distal.along) * np.asarray(distal.along)
+        assert across / np.linalg.norm(across) @ distal.palmar == pytest.approx(1.0), finger.name
+    # and the thumb's tip curls towards its pad: THJ0 at -1 rad moves the tip to -x in the middle link's frame
+    model, data = _posed("shadow", {shadow.P + "THJ0": -1.0})
+    middle = model.body(shadow.P + "thmiddle").id
+    tip = data.xmat[middle].reshape(3, 3).T @ (data.site(shadow.P + "S_thtip").xpos - data.xpos[middle])
+    assert tip[0] < -0.015 and abs(tip[1]) < 1e-6
+
+
 def test_the_robotiq_gripper_keeps_its_package_geometry_and_the_ros_ranges():
     bodies = _xml_bodies(robotiq3f.ASSETS / "robotiq_gripper_s.xml")
     model, data = _posed("robotiq3f")
@@ -169,11 +186,15 @@ def test_a_hands_grasps_are_stable_and_shaped_by_the_hand(hand_engine):
 
 
 # --- the rules on hand-built grasps of the new hands, from the paper's words ------------------------------
-def _grasp(hand_name, objects, flex=1.3, opposition=None, depth_mm=30.0, stopped=()):
-    """A grasp record of any hand: every finger free-closed to `flex`, the opposition at `opposition` (its
-    range's start by default), objects as {part: force_n} each, `stopped` fingers' targets ahead."""
+def _grasp(hand_name, objects, flex=1.3, opposition=None, depth_mm=30.0, stopped=(), squeezed=False):
+    """A grasp record of any hand: every finger free-closed to `flex` (or {finger: flexion}), the opposition
+    at `opposition` (its range's start by default), objects as {part: force_n} each, `stopped` fingers'
+    targets ahead; `squeezed`: the objects press on each other, one group."""
     hand = hands.hand(hand_name)
-    pose = hand.pose(flex, hand.opposition.range_rad[0] if opposition is None else opposition)
+    flex = {f.name: flex.get(f.name, 0.0) if isinstance(flex, dict) else flex for f in hand.fingers}
+    opposition = hand.opposition.range_rad[0] if opposition is None else opposition
+    pose = {joint: offset + gain * flex[hand.fingers[k].name] + opp_gain * opposition if k >= 0 else
+            offset + opp_gain * opposition for joint, gain, opp_gain, offset, k in hand.pose_terms}
     joints = np.array([pose.get(j, 0.0) for j in hand.joints])
     n, parts = len(objects), hand.part_names
     force = np.zeros((n, len(parts)), np.float32)
@@ -182,10 +203,12 @@ def _grasp(hand_name, objects, flex=1.3, opposition=None, depth_mm=30.0, stopped
             force[i, parts.index(part)] = f
     palm_pose = np.zeros((n, 7))
     palm_pose[:, 2], palm_pose[:, 3] = hand.palm_face_m + depth_mm / 1000, 1.0
-    target = np.array([flex + (0.3 if f.name in stopped else 0.0) for f in hand.fingers])
-    return dict(held_mask=np.ones(n, bool), held_contacts=np.zeros((n, n), bool), contact_parts=force > 0,
+    target = np.array([flex[f.name] + (0.3 if f.name in stopped else 0.0) for f in hand.fingers])
+    together = ~np.eye(n, dtype=bool) if squeezed else np.zeros((n, n), bool)
+    return dict(held_mask=np.ones(n, bool), held_contacts=together, contact_parts=force > 0,
                 joint_angles=joints, finger_target_final=target, hand_force_n=force,
-                object_force_n=np.zeros((n, n), np.float32), held_pose_palm=palm_pose, hand=hand_name)
+                object_force_n=np.where(together, PRESS, 0.0).astype(np.float32), held_pose_palm=palm_pose,
+                hand=hand_name)
 
 
 def _label(fields) -> str:
@@ -199,6 +222,9 @@ def _shadow_grasp(objects, **kwargs):
 
 
 PRESS = 4.0
+
+
+OPPOSED = dict(flex=0.2, opposition=2.094)
 
 
 @pytest.mark.parametrize("objects,expected", [
@@ -216,7 +242,9 @@ PRESS = 4.0
     ([{"th_tip": PRESS, "ff_middle": PRESS}], "fingertip_finger_pinch"),
 ])
 def test_shadow_hand_grasps_built_from_the_papers_words(objects, expected):
-    assert _label(_shadow_grasp(objects)) == expected
+    # the thumb's base turned under the fingers (THJ4 at +1.047), every finger little flexed: the thumb's pad
+    # faces the fingers' pads (145 deg apart)
+    assert _label(_shadow_grasp(objects, **OPPOSED)) == expected
 
 
 REST = 0.15  # an object resting on a part: its weight
@@ -233,11 +261,10 @@ def test_a_shadow_wrap_with_the_thumb_beside_the_fingers_is_cylindrical():
 
 def test_shadow_objects_out_on_the_curled_fingers_without_the_palm_are_a_cup():
     """All five curled far ("all fingers are bending upward to form a space"), the objects resting out on
-    them, the palm free: a cup. With the thumb less curled it stands as a wall at the end of two
-    fingers' rails: tracks."""
+    them, the palm free: a cup, at 1.3 rad as at 1.5 (the thumb curled beside them faces no rail)."""
     objects = [{f"{f}_distal": REST for f in FIVE[:2]}, {f"{f}_distal": REST for f in FIVE[2:4]}]
     assert _label(_shadow_grasp(objects, flex=1.5, depth_mm=60.0)) == "cup"
-    assert _label(_shadow_grasp(objects, flex=1.3, depth_mm=60.0)) == "tracks"
+    assert _label(_shadow_grasp(objects, flex=1.3, depth_mm=60.0)) == "cup"
 
 
 def test_shadow_objects_resting_near_the_palm_are_a_funnel():
@@ -258,6 +285,26 @@ def test_robotiq_grasps_built_from_the_papers_words(objects, expected):
     assert _label(_grasp("robotiq3f", objects, flex=0.2, opposition=robotiq3f.SCISSOR_PARALLEL_RAD)) == expected
 
 
+def test_robotiq_shape_types_built_from_the_papers_words():
+    """The whole-hand types on the gripper, each from its words: a wrap stopped round the objects with
+    B and C turned together (loosely adducted); a cup on the three curled far; tracks on B and C side by side
+    with A straight opposite as the wall; max on the palm with the scissor spread wide and the fingers little
+    flexed (A's pad facing B's and C's); an inverse basket of three squeezed on the palm, the scissor parallel."""
+    P = robotiq3f.SCISSOR_PARALLEL_RAD
+    lo, hi = robotiq3f.SCISSOR_RANGE_RAD
+    wrap = [{"palm": PRESS, "a_proximal": PRESS, "b_proximal": PRESS}, {"palm": REST, "c_proximal": PRESS}]
+    assert _label(_grasp("robotiq3f", wrap, flex=0.6, opposition=lo, stopped=("a", "b", "c"))) == "cylindrical"
+    on_the_curl = [{"a_distal": REST, "b_distal": REST}, {"c_distal": REST}]
+    assert _label(_grasp("robotiq3f", on_the_curl, flex=1.8, opposition=P, depth_mm=60.0)) == "cup"
+    rails = {"b": 0.4, "c": 0.4, "a": 0.0}
+    assert _label(_grasp("robotiq3f", [{"b_distal": REST, "c_distal": REST}], flex=rails, opposition=0.2,
+                         depth_mm=60.0)) == "tracks"
+    on_the_palm = [{"palm": PRESS, "a_proximal": PRESS}, {"palm": PRESS, "b_proximal": PRESS, "c_proximal": PRESS}]
+    assert _label(_grasp("robotiq3f", on_the_palm, flex=0.2, opposition=hi, squeezed=True)) == "max"
+    assert _label(_grasp("robotiq3f", on_the_palm + [{"palm": PRESS}], flex=0.2, opposition=P,
+                         squeezed=True)) == "inverse_basket"
+
+
 def test_robotiq_objects_resting_near_the_palm_are_a_funnel():
     """Objects resting on the three proximal phalanges by the palm, the fingers half closed: a funnel."""
     objects = [{"a_proximal": REST, "palm": REST}, {"b_proximal": REST}, {"c_proximal": REST}]
@@ -267,12 +314,45 @@ def test_robotiq_objects_resting_near_the_palm_are_a_funnel():
 
 def test_two_tripods_are_multiple_tripods_a_combination_the_barrett_lacks():
     objects = [{"th_tip": PRESS, "ff_tip": PRESS, "mf_tip": PRESS}, {"th_tip": PRESS, "rf_tip": PRESS, "lf_tip": PRESS}]
-    assert _label(_shadow_grasp(objects)) == "multiple multi_finger_pinch"
+    assert _label(_shadow_grasp(objects, **OPPOSED)) == "multiple multi_finger_pinch"
 
 
 def test_an_unopposed_thumb_pinches_nothing():
-    """The thumb flat beside the index (little flexion): its tip does not face the fingers' tips."""
+    """The thumb flat beside the index (little flexion): its pad does not face the fingers' pads; nor does
+    it when the fingers curl far while the thumb turned under them stays straight (the fist's knuckles)."""
     assert "pinch" not in _label(_shadow_grasp([{"th_tip": PRESS, "ff_tip": PRESS}], flex=0.3))
+    curled = {**{f: 1.3 for f in FIVE[:4]}, "th": 0.2}
+    assert "pinch" not in _label(_shadow_grasp([{"th_tip": PRESS, "ff_tip": PRESS}], flex=curled, opposition=2.094))
+
+
+# The two Barrett-N/A shape types, on the hand the paper predicts forms them
+ALL_FIVE_ON_THE_OBJECTS = [{"palm": PRESS, "ff_proximal": PRESS, "mf_proximal": PRESS},
+                           {"palm": PRESS, "rf_proximal": PRESS, "lf_proximal": PRESS, "th_middle": PRESS}]
+
+
+def test_a_shadow_hand_fully_abducted_and_little_flexed_holding_on_its_palm_is_max():
+    """Max: "fully abducted", "small flexion", the thumb opposed, palm and every finger on the objects: the
+    thumb's base turned as far as it goes under the fingers (its pad facing theirs), all five little bent."""
+    assert _label(_shadow_grasp(ALL_FIVE_ON_THE_OBJECTS, **OPPOSED)) == "max"
+    # bent further, the thumb's pad no longer faces the fingers' (87 deg at flexion 0.5): no max
+    assert _label(_shadow_grasp(ALL_FIVE_ON_THE_OBJECTS, flex=0.5, opposition=2.094)) != "max"
+
+
+def test_a_shadow_hand_partly_abducted_squeezing_three_on_its_palm_is_an_inverse_basket():
+    """Inverse basket: the thumb opposed, partially abducted, small flexion, palm and every finger on a
+    larger volume (three or more) squeezed together."""
+    objects = ALL_FIVE_ON_THE_OBJECTS + [{"palm": PRESS}]
+    assert _label(_shadow_grasp(objects, flex=0.2, opposition=1.5, squeezed=True)) == "inverse_basket"
+    # the same objects resting side by side, not squeezed: not a basket
+    assert _label(_shadow_grasp(objects, flex=0.2, opposition=1.5)) != "inverse_basket"
+
+
+def test_shadow_objects_on_two_curling_fingers_walled_by_the_thumb_are_tracks():
+    """Tracks: objects on two fingers closing the same way, deep on their links, the palm free, the thumb
+    opposite as the wall at the tracks' end (its base turned under, straight: its pad faces theirs)."""
+    flex = {**{f: 0.6 for f in FIVE[:4]}, "th": 0.0}
+    assert _label(_shadow_grasp([{"ff_distal": REST, "mf_distal": REST}], flex=flex, opposition=1.5,
+                                depth_mm=60.0)) == "tracks"
 
 
 # --- the command line --------------------------------------------------------------------------------

@@ -11,14 +11,12 @@ its data replays with them whatever this table says later; a run's --set overrid
 
 from typing import NamedTuple
 
-from mogx.models import hands
+from mogx.models import hands, wrist
 
 NARROW_SPREAD_RAD = (0.0, 0.5)  # F1 and F2 side by side opposite F3: a two-sided scoop
-# 3 x 2 kg: the BarrettHand's rated active load at each of three fingertips (barrett_constants, [BH-WIKI]),
-# within a UR5e's 150 N protective force limit
-FINGERTIP_RATED_PUSH_N = 3 * 2.0 * 9.81
 SCOOP = {"spread_range_rad": NARROW_SPREAD_RAD}
-SCOOP_AND_PUSH = {**SCOOP, "wrist_push_n": FINGERTIP_RATED_PUSH_N}
+# the arm pushes up to the fingertips' rated load (mogx.models.wrist.FIRM_PUSH_N)
+SCOOP_AND_PUSH = {**SCOOP, "wrist_push_n": wrist.FIRM_PUSH_N}
 
 
 class Tuning(NamedTuple):

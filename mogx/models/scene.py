@@ -111,9 +111,19 @@ COIN_BOWL = dataclasses.replace(BOWL_BIN, slope_deg=25.0, friction=SMOOTH_PLASTI
 # Its walls stand 12 cm so that a heap on a 30 deg slope stays in (6.8 cm above the slope's edge).
 HEAP_BOWL = BinConfig(inner_m=0.24, flat_m=0.06, slope_deg=30.0, wall_height_m=0.12, friction=SMOOTH_PLASTIC_FRICTION)
 NARROW_HEAP_BOWL = dataclasses.replace(HEAP_BOWL, inner_m=0.20)  # the Shadow hand's fingertips reach its walls
+# 50 small cones lie one layer deep in the small sizes' bin: 16.5 of them within 6 cm of its centre, the
+# highest centre there 16 mm up (mean of 2 settled piles; benchmarks/results/pile_shape_small_pointed.json,
+# `python benchmarks/pile_shape.py`). Two containers put more of them under a hand:
+# a steep smooth funnel, whose 45 deg floor is steeper than their friction angle (tan 35 deg = 0.7), so that
+# they slide together at its centre (33 within 6 cm, centres up to 44 mm), for the Robotiq's pinch;
+FUNNEL_BOWL = BinConfig(inner_m=0.20, flat_m=0.04, slope_deg=45.0, wall_height_m=0.12, friction=SMOOTH_PLASTIC_FRICTION)
+# and a small flat tray with low walls that the Shadow hand's claw spans (23.5 within 6 cm, one layer still):
+# its palm, reaching 0.141 m behind its axis, rests over the 6 cm rim, as a hand reaching into a small box
+# does, with 12-44 of the 50 inside its claw as it closes (0-6 in the small sizes' bin; trace_grasp.py)
+TRAY = BinConfig(inner_m=0.16, flat_m=0.16, slope_deg=0.0, wall_height_m=0.06)
 # The bins by name: mogx.models.kinds gives the kinds and sizes with a bin of their own theirs
 BINS = {"large": BinConfig(), "small": SMALL_BIN, "bowl": BOWL_BIN, "coin_bowl": COIN_BOWL, "heap": HEAP_BOWL,
-        "narrow_heap": NARROW_HEAP_BOWL}
+        "narrow_heap": NARROW_HEAP_BOWL, "funnel": FUNNEL_BOWL, "tray": TRAY}
 
 
 def bin_settings(name: str) -> dict:

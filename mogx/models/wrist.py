@@ -17,6 +17,10 @@ FORCE_LIMIT_N = 25.0
 # a UR5e's default 150 N protective force limit. 20 N rather than 8 N: measured, twice the
 # two-object grasps on large spheres (docs/journal.md, "How the defaults were chosen").
 PUSH_LIMIT_N = 20.0
+# A firmer push, for small pointed objects that a light hand only stands on: 3 x 2 kg, the BarrettHand's rated
+# active load at each of its three fingertips ([BH-WIKI]), within a UR5e's 150 N protective stop
+# (mogx.models.kinds gives it to the Barrett's small pointed kinds, the other hands' descriptions to theirs)
+FIRM_PUSH_N = 3 * 2.0 * 9.81
 YAW_KP = 50.0
 YAW_KV = 2.0
 YAW_TORQUE_LIMIT_NM = 5.0

@@ -22,6 +22,7 @@ import numpy as np
 
 from mogx.models.hand import HAND_COLLISION, Finger, Hand, Link, Opposition, load_package_model, mount_package_hand
 from mogx.models.scene import bin_settings
+from mogx.models.wrist import FIRM_PUSH_N
 
 ASSETS = Path(__file__).parent / "assets"
 PREFIX = "rq_"  # mogx's, added when robosuite's gripper is attached
@@ -150,6 +151,11 @@ CLOSER = {"preshape_rad": 0.35}  # joint 1 at 0.58 rad (FLEX_GAIN 1.64 a radian 
 # hemispheres and tori 3 each against 0, square and triangular pyramids 2 against 0, hexagonal prisms 4
 # against 2 (benchmarks/results/sweep_robotiq3f_small_pinch.json, sweep_robotiq3f_small_pinch_more.json)
 PINCH = {"spread_range_rad": (SCISSOR_RANGE_RAD[0], 0.2)}
+# The small cones and triangular pyramids, which no row above lifts two of (0-2 of 32): the pinch in the steep
+# funnel (mogx.models.scene.FUNNEL_BOWL, which slides them together under the hand) with the arm's firmer push
+# (mogx.models.wrist.FIRM_PUSH_N): 9 and 7 of 32, against 0 and 2 in the narrow heap with the push, 1 and 2
+# without it (benchmarks/results/sweep_robotiq3f_small_pointed_funnel.json, sweep_robotiq3f_small_pointed_push.json)
+FUNNEL_PINCH = {**bin_settings("funnel"), **PINCH, "wrist_push_n": FIRM_PUSH_N}
 KIND_SETTINGS = {
     ("sphere", "small"): NARROW_HEAP,  # 0 -> 6 of 32
     ("sphere", "large"): {**HEAP, **CLOSER},  # 11 -> 23
@@ -159,7 +165,8 @@ KIND_SETTINGS = {
     ("cone", "large"): NARROW_HEAP,  # 0 -> 10
     ("square_pyramid", "small"): {**NARROW_HEAP, **PINCH},  # 0 -> 2
     ("square_pyramid", "large"): NARROW_HEAP,  # 2 -> 20
-    ("triangular_pyramid", "small"): {**NARROW_HEAP, **PINCH},  # 0 -> 2
+    ("cone", "small"): FUNNEL_PINCH,  # 0 -> 9
+    ("triangular_pyramid", "small"): FUNNEL_PINCH,  # 0 -> 7
     ("triangular_pyramid", "large"): NARROW_HEAP,  # 0 -> 7
     ("cylinder", "small"): NARROW_HEAP,  # 2 -> 4
     ("cylinder", "large"): HEAP,  # 4 -> 8

@@ -23,6 +23,7 @@ import numpy as np
 
 from mogx.models.hand import HAND_COLLISION, Finger, Hand, Link, Opposition, load_package_model, mount_package_hand
 from mogx.models.scene import bin_settings
+from mogx.models.wrist import FIRM_PUSH_N
 
 ASSETS = Path(__file__).parent / "assets"
 PACKAGE_PREFIX = "robot0:"  # the package's prefix of every name
@@ -59,6 +60,11 @@ TACTILE_PADS = (("palm", 8), ("ff", 17), ("mf", 17), ("rf", 17), ("lf", 18), ("t
 # R maps the package palm frame into the mounted palm frame (z: the palm's normal, out of its face)
 _R = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
 _LINK_FRAME = dict(along=(0.0, 0.0, 1.0), palmar=(0.0, -1.0, 0.0))  # capsules along z; palmar side -y
+# The thumb's pad is on its links' -x side, not -y: its middle and distal joints (THJ1, THJ0) turn about y
+# and THJ0 (-1.571..0) curls the tip towards -x, and the package's own thumb-tip touch site (Tch_thtip,
+# robot.xml) is a plate at x = -5 mm where the fingers' (class D_Touch) are at y = -4 mm. Its proximal
+# closes on the palm by THJ3, about x, towards -y: that link's grasping face stays -y.
+THUMB_PAD_FRAME = dict(along=(0.0, 0.0, 1.0), palmar=(-1.0, 0.0, 0.0))
 
 
 def _package_hand() -> mujoco.MjSpec:
@@ -100,7 +106,7 @@ def _finger(name: str) -> Finger:
 
 
 def _thumb() -> Finger:
-    links = tuple(Link(link, (f"{P}C_th{link}",), **_LINK_FRAME,
+    links = tuple(Link(link, (f"{P}C_th{link}",), **(_LINK_FRAME if link == "proximal" else THUMB_PAD_FRAME),
                        tip_from_m=FINGERTIP_FROM_M["th"] if link == "distal" else None)
                   for link in ("proximal", "middle", "distal"))
     return Finger(name="th", links=links, tip_site=P + "S_thtip",
@@ -116,6 +122,14 @@ def _thumb() -> Finger:
 HEAP, NARROW_HEAP = bin_settings("heap"), bin_settings("narrow_heap")
 # the thumb's base rotated under the fingers (THJ4 0.45-1.047 rad), the palm aimed 0-4 cm below the top
 OPPOSED_THUMB = {"spread_range_rad": (1.5, THJ4_RANGE_RAD[1] - THJ4_RANGE_RAD[0]), "depth_range_m": (0.0, 0.04)}
+# The small pointed kinds (0-2 of 32 on every row above, and with a flatter or open preshape, along the bin's
+# diagonal or in a wide hopper): in the small sizes' bin the palm rests on the 9 cm walls over one layer, 1-6
+# of the 50 inside its claw. In the tray (mogx.models.scene.TRAY) it spans the pile, with the arm's firmer push
+# (mogx.models.wrist.FIRM_PUSH_N): cones 10 of 32, square pyramids 14, triangular pyramids 9 (against 0-1 with
+# the push alone); the small triangular prisms take the push alone, 6 against 2 (the tray throws 37 of them out
+# over 32 grasps) (benchmarks/results/sweep_shadow_small_pointed_funnel.json, sweep_shadow_small_pointed_push.json)
+FIRM_PUSH = {"wrist_push_n": FIRM_PUSH_N}
+TRAY_PUSH = {**bin_settings("tray"), **FIRM_PUSH}
 KIND_SETTINGS = {
     ("sphere", "large"): {**HEAP, **OPPOSED_THUMB},  # 5 -> 10 of 32
     ("hemisphere", "large"): HEAP,  # 8 -> 11
@@ -125,6 +139,10 @@ KIND_SETTINGS = {
     ("cylinder", "large"): NARROW_HEAP,  # 10 -> 15
     ("hexagonal_prism", "large"): NARROW_HEAP,  # 6 -> 14
     ("triangular_prism", "large"): HEAP,  # 8 -> 13
+    ("cone", "small"): TRAY_PUSH,  # 0 -> 10
+    ("square_pyramid", "small"): TRAY_PUSH,  # 2 -> 14
+    ("triangular_pyramid", "small"): TRAY_PUSH,  # 0 -> 9
+    ("triangular_prism", "small"): FIRM_PUSH,  # 2 -> 6
     ("torus", "small"): HEAP,  # 3 -> 7
 }
 
