@@ -153,8 +153,8 @@ CLOSER = {"preshape_rad": 0.35}  # joint 1 at 0.58 rad (FLEX_GAIN 1.64 a radian 
 PINCH = {"spread_range_rad": (SCISSOR_RANGE_RAD[0], 0.2)}
 # The small cones and triangular pyramids, which no row above lifts two of (0-2 of 32): the pinch in the steep
 # funnel (mogx.models.scene.FUNNEL_BOWL, which slides them together under the hand) with the arm's firmer push
-# (mogx.models.wrist.FIRM_PUSH_N): 9 and 7 of 32, against 0 and 2 in the narrow heap with the push, 1 and 2
-# without it (benchmarks/results/sweep_robotiq3f_small_pointed_funnel.json, sweep_robotiq3f_small_pointed_push.json)
+# (mogx.models.wrist.FIRM_PUSH_N): 9 and 7 of 32, against 4 and 1 in the narrow heap with the push, 1 and 2
+# in the funnel without it (benchmarks/results/sweep_robotiq3f_small_pointed_funnel.json, sweep_robotiq3f_small_pointed_push.json)
 FUNNEL_PINCH = {**bin_settings("funnel"), **PINCH, "wrist_push_n": FIRM_PUSH_N}
 KIND_SETTINGS = {
     ("sphere", "small"): NARROW_HEAP,  # 0 -> 6 of 32

@@ -125,7 +125,7 @@ OPPOSED_THUMB = {"spread_range_rad": (1.5, THJ4_RANGE_RAD[1] - THJ4_RANGE_RAD[0]
 # The small pointed kinds (0-2 of 32 on every row above, and with a flatter or open preshape, along the bin's
 # diagonal or in a wide hopper): in the small sizes' bin the palm rests on the 9 cm walls over one layer, 1-6
 # of the 50 inside its claw. In the tray (mogx.models.scene.TRAY) it spans the pile, with the arm's firmer push
-# (mogx.models.wrist.FIRM_PUSH_N): cones 10 of 32, square pyramids 14, triangular pyramids 9 (against 0-1 with
+# (mogx.models.wrist.FIRM_PUSH_N): cones 10 of 32, square pyramids 14, triangular pyramids 9 (against none with
 # the push alone); the small triangular prisms take the push alone, 6 against 2 (the tray throws 37 of them out
 # over 32 grasps) (benchmarks/results/sweep_shadow_small_pointed_funnel.json, sweep_shadow_small_pointed_push.json)
 FIRM_PUSH = {"wrist_push_n": FIRM_PUSH_N}
