@@ -27,7 +27,7 @@ from mogx import dataset as mogx_dataset
 from mogx.analysis import cluster as clustering
 from mogx.analysis import plots
 from mogx.analysis.features import feature_matrix, feature_names, grasp_records
-from mogx.analysis.types import (PAPER_BARRETT_TYPES, PAPER_NAMES, TYPES, UNLABELLED, Thresholds, closest, explain,
+from mogx.analysis.types import (PAPER_BARRETT_TYPES, PAPER_NAMES, TYPES, UNLABELLED, closest, explain, hand_thresholds,
                                  grasp_of, label_all, label_name, one_short, primary_type)
 from mogx.errors import UsageError
 from mogx.runspec import stream_name
@@ -328,7 +328,7 @@ def analyze(data_dir, out: Path | None = None, method: str = "kmeans", k: int | 
         rows = _check(ds, method, k, render, seed)
         log(f"{len(rows)} successful grasps of {len(ds)} attempts")
         records = grasp_records(ds, rows)
-        t = Thresholds()
+        t = hand_thresholds(ds.hand)
         features = feature_matrix(records, ds.hand, t.press_n, t.opposed_from_rad)
         try:
             result = clustering.cluster(features, method, k, seed)

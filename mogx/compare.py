@@ -19,7 +19,7 @@ import numpy as np
 from mogx import analyze
 from mogx.analysis import cluster as clustering
 from mogx.analysis.features import feature_matrix, grasp_records
-from mogx.analysis.types import PAPER_BARRETT_NA, PAPER_NAMES, TYPES, Thresholds
+from mogx.analysis.types import PAPER_BARRETT_NA, PAPER_NAMES, TYPES, hand_thresholds
 from mogx.errors import UsageError
 
 # The paper's Table "Multiple and hybrid types": 16 combinations, all shown on the human hand; N/A on the
@@ -61,7 +61,7 @@ def hand_column(data_dir, out: Path, render: int) -> dict:
         counts = labels.counts if labels else np.zeros((0, len(TYPES)), np.int64)
         streams, attempts, successes, hist = analyze.stream_table(ds)
         examples, clusters = {}, None
-        t = Thresholds()
+        t = hand_thresholds(hand)
         features = feature_matrix(records, hand, t.press_n, t.opposed_from_rad)
         x = clustering.standardise(features)
         if len(rows) >= clustering.MIN_GRASPS:

@@ -12,7 +12,7 @@ import jax.numpy as jp
 import numpy as np
 import pytest
 
-from mogx.analysis.types import Thresholds, grasp_types, label_name, read_grasp
+from mogx.analysis.types import Thresholds, grasp_types, hand_thresholds, label_name, read_grasp
 from mogx.models import hands
 from mogx.models.hand_kinematics import hand_alone
 from mogx.models.hands import robotiq3f, shadow
@@ -211,10 +211,10 @@ def _grasp(hand_name, objects, flex=1.3, opposition=None, depth_mm=30.0, stopped
                 hand=hand_name)
 
 
-def _label(fields) -> str:
+def _label(fields, t: Thresholds | None = None) -> str:
+    """The rules' label, with the hand's own thresholds (hand_thresholds) unless `t`."""
     hand = fields.pop("hand")
-    t = Thresholds()
-    return label_name(grasp_types(read_grasp(**fields, t=t, hand=hand), t))
+    return label_name(grasp_types(read_grasp(**fields, t=t, hand=hand)))
 
 
 def _shadow_grasp(objects, **kwargs):
@@ -268,8 +268,19 @@ def test_shadow_objects_out_on_the_curled_fingers_without_the_palm_are_a_cup():
 
 
 def test_shadow_objects_resting_near_the_palm_are_a_funnel():
+    """At the palm, among the proximal links (5 mm below its face)."""
     objects = [{"ff_proximal": REST, "palm": REST}, {"mf_proximal": REST}, {"th_proximal": REST}]
-    assert _label(_shadow_grasp(objects, flex=1.0, depth_mm=25.0)) == "funnel"
+    assert _label(_shadow_grasp(objects, flex=1.0, depth_mm=5.0)) == "funnel"
+
+
+def test_shadow_objects_resting_in_its_hooked_fingers_are_a_cup_by_its_own_thresholds():
+    """Objects resting on the five fingers curled far, 20 mm below the palm, the palm free: on the Shadow hand's
+    short fingers that is the floor of the hook, a cup, as its labellers read it (its own funnel depth,
+    mogx.analysis.types.HAND_THRESHOLDS); the Barrett's 38 mm, among its long proximal links, reads a funnel."""
+    objects = [{f"{f}_distal": REST for f in FIVE[:2]}, {f"{f}_distal": REST for f in FIVE[2:4]}]
+    assert _label(_shadow_grasp(objects, flex=1.5, depth_mm=20.0)) == "cup"
+    assert _label(_shadow_grasp(objects, flex=1.5, depth_mm=20.0), t=Thresholds()) == "funnel"
+    assert hand_thresholds("shadow").funnel_depth_m < Thresholds().funnel_depth_m == hand_thresholds("barrett").funnel_depth_m
 
 
 @pytest.mark.parametrize("objects,expected", [

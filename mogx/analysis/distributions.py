@@ -17,7 +17,7 @@ import numpy as np
 
 from mogx import dataset as mogx_dataset
 from mogx.analysis.features import grasp_records, part_touch, view
-from mogx.analysis.types import LIFTED_JOINTS, Thresholds, object_depth_m
+from mogx.analysis.types import LIFTED_JOINTS, Thresholds, hand_thresholds, object_depth_m
 from mogx.models import hands
 
 
@@ -93,7 +93,7 @@ def main(argv=None) -> int:
     if not len(rows):
         p.error(f"{ds.path} holds no successful grasps")
     values = measure(grasp_records(ds, rows), ds.hand)
-    t = Thresholds()
+    t = hand_thresholds(ds.hand)
     plot(values, t, args.out)
     print(f"{len(rows)} successes of {len(ds)} attempts")
     if "part_force_n" in values:

@@ -31,7 +31,7 @@ from sklearn.metrics import cohen_kappa_score
 
 from mogx import dataset as mogx_dataset
 from mogx.analysis.features import grasp_records
-from mogx.analysis.types import TYPES, UNLABELLED, Thresholds, label_all, label_name
+from mogx.analysis.types import TYPES, UNLABELLED, Thresholds, hand_thresholds, label_all, label_name
 
 SPLITS = ("tune", "held_out")
 VIEW_PX = (420, 380)  # each view of a sheet, width x height in pixels (sheets --view-px sets others)
@@ -68,16 +68,16 @@ def key(g: dict) -> tuple[str, int]:
     return g["dataset"], int(g["grasp_id"])
 
 
-def rule_labels(reference: dict, root: Path, t: Thresholds = Thresholds()) -> dict:
-    """(data set, grasp id) -> the rules' label under thresholds `t`, from each source data set (paths
-    relative to root)."""
+def rule_labels(reference: dict, root: Path, changes: dict | None = None) -> dict:
+    """(data set, grasp id) -> the rules' label, from each source data set (paths relative to root), with
+    its hand's thresholds (hand_thresholds) and `changes` (threshold name: value) on top."""
     out = {}
     for name, source in reference["datasets"].items():
         ds = mogx_dataset.open(root / source["dir"])
         ids = [g["grasp_id"] for g in reference["grasps"] if g["dataset"] == name]
         rows = np.flatnonzero(np.isin(ds["grasp_id"], ids))
         records = grasp_records(ds, rows)
-        counts = label_all(records, t, ds.hand)
+        counts = label_all(records, hand_thresholds(ds.hand, **(changes or {})), ds.hand)
         out.update({(name, int(i)): label_name(c) for i, c in zip(records["grasp_id"], counts)})
         ds.close()
     return out
@@ -167,6 +167,11 @@ def agreement(reference: dict, rules: dict) -> dict:
 
 def thresholds(settings) -> Thresholds:
     """Thresholds with NAME=VALUE settings (SI units: N, m, rad; an integer count) on top of the defaults."""
+    return dataclasses.replace(Thresholds(), **threshold_changes(settings))
+
+
+def threshold_changes(settings) -> dict:
+    """NAME=VALUE settings as {name: value}, each a Thresholds field (SI units: N, m, rad; an integer count)."""
     fields = {f.name: f.type for f in dataclasses.fields(Thresholds)}
     changes = {}
     for setting in settings:
@@ -179,7 +184,7 @@ def thresholds(settings) -> Thresholds:
             raise ValueError(f"--threshold {setting!r}: {value!r} is not a number") from None
         if not (np.isfinite(changes[name]) and changes[name] >= 0):
             raise ValueError(f"--threshold {setting!r}: must be a finite number, 0 or more")
-    return dataclasses.replace(Thresholds(), **changes)
+    return changes
 
 
 def sample(ds, n: int, seed: int, split: str | None = None, exclude=()) -> list[dict]:
@@ -293,7 +298,7 @@ def main(argv=None) -> int:
     if not (x and width.isdigit() and height.isdigit() and 64 <= int(width) <= 2000 and 64 <= int(height) <= 2000):
         p.error(f"--view-px {args.view_px!r}: WxH, each 64-2000 pixels (for example 640x580)")
     try:
-        t = thresholds(args.threshold)  # before any file is read: a bad setting is named first
+        changes = threshold_changes(args.threshold)  # before any file is read: a bad setting is named first
         if args.action == "sample":
             if len(args.labels) != 1:
                 raise ValueError(f"sample draws from one data set's DIR, got {len(args.labels)}: {args.labels}")
@@ -305,7 +310,7 @@ def main(argv=None) -> int:
             for path in sheets(reference, root, Path(args.out), width=int(width), height=int(height)):
                 print(path)
             return 0
-        result = agreement(reference, rule_labels(reference, root, t))
+        result = agreement(reference, rule_labels(reference, root, changes))
     except (FileNotFoundError, FileExistsError, ValueError) as error:
         p.error(str(error))
     print(json.dumps(result, indent=1))

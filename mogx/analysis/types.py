@@ -83,6 +83,21 @@ class Thresholds:
     basket_min_objects: int = 3
 
 
+# A hand's own thresholds, on top of the defaults (set on the Barrett's labels), where its geometry parts the
+# types elsewhere and a tune set labelled by eye on that hand says where. The Shadow hand's fingers are short
+# (proximal 45 mm, the Barrett's 70): curled, they hold objects 10-27 mm below the palm, which its labellers read
+# as a cup on the hooked fingers and the Barrett's 38 mm read as a funnel. 10 mm is where the rules agree best
+# with the consensus of its tune set (tests/data/reference_labels_shadow_tray_tune.json: 7 of 23 at 5-10 mm, 6 at
+# 12-15, 4 at 20-25, 3 at 30-38; docs/journal.md, "The Shadow hand's types against labels by eye")
+HAND_THRESHOLDS = {"shadow": dict(funnel_depth_m=0.010)}
+
+
+def hand_thresholds(hand=hands.DEFAULT, **changes) -> Thresholds:
+    """The thresholds the rules read a hand's grasps with: the defaults, its own (HAND_THRESHOLDS), then `changes`."""
+    name = hand if isinstance(hand, str) else hand.name
+    return dataclasses.replace(Thresholds(), **{**HAND_THRESHOLDS.get(name, {}), **changes})
+
+
 def finger_angle_rad(g: "Grasp", a: str, b: str) -> float:
     """The angle between fingers a and b's closing (by name), in [0, pi]."""
     return float(g.finger_angles[g.fingers.index(a), g.fingers.index(b)])
@@ -172,6 +187,7 @@ class Grasp:
     stopped: frozenset  # fingers whose motor ran ahead of the link by resistance_lag_rad
     groups: list[ObjectGroup]
     forces: bool  # False for schema-1 data: every touch counts as a press
+    thresholds: Thresholds = Thresholds()  # what it was read with: the rules' default for it (hand_thresholds)
 
     @property
     def held_count(self) -> int:
@@ -202,10 +218,12 @@ class Grasp:
 
 
 def read_grasp(held_mask, held_contacts, contact_parts, joint_angles, finger_target_final, hand_force_n=None,
-               object_force_n=None, held_pose_palm=None, t: Thresholds = Thresholds(), hand=hands.DEFAULT) -> Grasp:
+               object_force_n=None, held_pose_palm=None, t: Thresholds | None = None, hand=hands.DEFAULT) -> Grasp:
     """The rules' view of one grasp from its record fields (joint_angles: those read after the hold;
-    held_pose_palm: None where not recorded, then where the objects lie is unknown)."""
+    held_pose_palm: None where not recorded, then where the objects lie is unknown); t: the hand's
+    thresholds (hand_thresholds) by default."""
     h = view(hand)
+    t = hand_thresholds(h.hand) if t is None else t
     held_mask = np.asarray(held_mask, bool)
     touch = part_touch(np.asarray(contact_parts)) & held_mask[:, None]
     forces = hand_force_n is not None
@@ -222,7 +240,7 @@ def read_grasp(held_mask, held_contacts, contact_parts, joint_angles, finger_tar
     return Grasp(fingers=h.fingers, finger_angles=h.finger_angles_rad(joints), spread_rad=float(h.spread_rad(joints)),
                  distal_link_rad=h.distal_link_rad(joints), depth_m=depth,
                  stopped=frozenset(k for k, l in zip(h.fingers, lag) if l >= t.resistance_lag_rad),
-                 groups=groups, forces=forces)
+                 groups=groups, forces=forces, thresholds=t)
 
 
 def object_depth_m(held_mask, held_pose_palm, palm_face_m: float) -> np.ndarray:
@@ -414,8 +432,9 @@ def contained(g: Grasp, t: Thresholds) -> Grasp:
     return g.only(group for group in g.groups if function_type(g, group, t) is None)
 
 
-def grasp_types(g: Grasp, t: Thresholds = Thresholds()) -> np.ndarray:
+def grasp_types(g: Grasp, t: Thresholds | None = None) -> np.ndarray:
     """(len(TYPES),) counts: 1 for a whole-hand type, the number of groups for a function type."""
+    t = g.thresholds if t is None else t
     counts = np.zeros(len(TYPES), np.int64)
     for group in g.groups:
         name = function_type(g, group, t)
@@ -429,8 +448,9 @@ def grasp_types(g: Grasp, t: Thresholds = Thresholds()) -> np.ndarray:
     return counts
 
 
-def closest(g: Grasp, t: Thresholds = Thresholds()) -> tuple[str, list[Condition]]:
+def closest(g: Grasp, t: Thresholds | None = None) -> tuple[str, list[Condition]]:
     """The type with the fewest failed conditions (ties: the larger share held) and those failures."""
+    t = g.thresholds if t is None else t
     candidates = list(shape_conditions(g, t).items())
     for group in g.groups:
         candidates += list(function_conditions(g, group, t).items())
@@ -459,10 +479,11 @@ def _defining(name: str, conditions: list) -> list:
     return conditions[:1]
 
 
-def one_short(g: Grasp, t: Thresholds = Thresholds()) -> dict[str, str]:
+def one_short(g: Grasp, t: Thresholds | None = None) -> dict[str, str]:
     """type -> the one condition that failed, for each type this grasp is not but would be with one more
     condition held, its defining ones all held (shape types over the groups no function type holds,
     function types over any group): what keeps a rare type rare."""
+    t = g.thresholds if t is None else t
     counts, rest = grasp_types(g, t), contained(g, t)
     candidates = list(shape_conditions(rest, t).items()) if rest.held_count else []
     for group in g.groups:
@@ -475,8 +496,9 @@ def one_short(g: Grasp, t: Thresholds = Thresholds()) -> dict[str, str]:
     return short
 
 
-def explain(g: Grasp, t: Thresholds = Thresholds()) -> str:
+def explain(g: Grasp, t: Thresholds | None = None) -> str:
     """Each type's conditions as held or failed, with the measured values."""
+    t = g.thresholds if t is None else t
     lines = [f"spread {_deg(g.spread_rad)} ({_abduction(g, t)}); distal links from the palm's plane "
              + ", ".join(f"{k} {_deg(a)}" for k, a in zip(g.fingers, g.distal_link_rad))
              + f"; objects {g.mean_depth_m * 1000:.0f} mm below the palm on average"
@@ -507,7 +529,7 @@ def explain(g: Grasp, t: Thresholds = Thresholds()) -> str:
     return "\n".join(lines)
 
 
-def grasp_of(records: dict, i: int, t: Thresholds = Thresholds(), hand=hands.DEFAULT) -> Grasp:
+def grasp_of(records: dict, i: int, t: Thresholds | None = None, hand=hands.DEFAULT) -> Grasp:
     """Row i of `records` (mogx.analysis.features.grasp_records) as the rules read it."""
     forces = "hand_force_n" in records
     return read_grasp(records["held_mask"][i], records["held_contacts"][i], records["contact_parts"][i],
@@ -516,10 +538,10 @@ def grasp_of(records: dict, i: int, t: Thresholds = Thresholds(), hand=hands.DEF
                       records["object_force_n"][i] if forces else None, records["held_pose_palm"][i], t, hand)
 
 
-def label_all(records: dict, t: Thresholds = Thresholds(), hand=hands.DEFAULT) -> np.ndarray:
-    """(N, len(TYPES)) type counts of every grasp in `records`."""
+def label_all(records: dict, t: Thresholds | None = None, hand=hands.DEFAULT) -> np.ndarray:
+    """(N, len(TYPES)) type counts of every grasp in `records` (t: the hand's thresholds by default)."""
     n = len(records["grasp_id"])
-    return (np.stack([grasp_types(grasp_of(records, i, t, hand), t) for i in range(n)]) if n
+    return (np.stack([grasp_types(grasp_of(records, i, t, hand)) for i in range(n)]) if n
             else np.zeros((0, len(TYPES)), np.int64))
 
 
