@@ -60,7 +60,7 @@ def hand_column(data_dir, out: Path, render: int) -> dict:
         labels = analyze.label(records, hand) if len(rows) else None
         counts = labels.counts if labels else np.zeros((0, len(TYPES)), np.int64)
         streams, attempts, successes, hist = analyze.stream_table(ds)
-        examples, clusters = {}, None
+        examples, combination_examples, clusters = {}, {}, None
         t = hand_thresholds(hand)
         features = feature_matrix(records, hand, t.press_n, t.opposed_from_rad)
         x = clustering.standardise(features)
@@ -73,12 +73,21 @@ def hand_column(data_dir, out: Path, render: int) -> dict:
             from mogx.models.render import save_png
 
             replayer = Replayer(ds.config)
-            for name, i in analyze.example_rows(labels, x, hand.part_names, records.get("hand_force_n")).items():
+
+            def example(i: int, name: str) -> dict:
                 image, _ = replayer.render(records["object"][i], records["size"][i], records["grasp_id"][i],
                                            records["held_mask"][i])
-                path = out / f"example_{hand.name}_{name}.png"
-                save_png(image, path)
-                examples[name] = dict(file=path.name, grasp_id=int(records["grasp_id"][i]))
+                save_png(image, out / f"example_{hand.name}_{name}.png")
+                return dict(file=f"example_{hand.name}_{name}.png", grasp_id=int(records["grasp_id"][i]))
+
+            for name, i in analyze.example_rows(labels, x, hand.part_names, records.get("hand_force_n")).items():
+                examples[name] = example(i, name)
+            # the combinations the paper's Barrett lacks, where this hand forms them: its most typical grasp of each
+            for name, types, barrett in PAPER_COMBINATIONS:
+                shown = np.flatnonzero(shows(counts, types))
+                if not barrett and len(shown):
+                    combination_examples[name] = example(int(clustering.typical(x, shown, 1)[0]),
+                                                         "_".join(name.lower().replace("&", "").split()))
             for u in clusters["uncovered"] if clusters else []:  # each candidate type's most typical grasp
                 i = int(clustering.typical(x, np.flatnonzero(result.labels == u["cluster"]), 1)[0])
                 image, _ = replayer.render(records["object"][i], records["size"][i], records["grasp_id"][i],
@@ -94,7 +103,7 @@ def hand_column(data_dir, out: Path, render: int) -> dict:
         unlabelled=dict(grasps=int((~counts.any(1)).sum()), share=float((~counts.any(1)).sum() / n)),
         combinations={name: dict(grasps=int(shows(counts, types).sum()), share=float(shows(counts, types).sum() / n))
                       for name, types, _ in PAPER_COMBINATIONS},
-        examples=examples, clusters=clusters,
+        examples=examples, combination_examples=combination_examples, clusters=clusters,
         by_kind=[dict(stream=s, attempts=int(a), successes=int(k), held_hist=h.tolist())
                  for s, a, k, h in zip(streams, attempts, successes, hist)])
 
@@ -120,7 +129,7 @@ def page(columns: list[dict]) -> str:
               f"| combination | Human (paper) | Barrett (paper) | {heads} |",
               "| --- | --- | --- | " + "--- | " * len(columns)]
     for name, _, barrett in PAPER_COMBINATIONS:
-        cells = " | ".join(_cell(c["combinations"][name]) for c in columns)
+        cells = " | ".join(_cell(c["combinations"][name], c["combination_examples"].get(name)) for c in columns)
         lines.append(f"| {name} | Y | {'Y' if barrett else 'N/A'} | {cells} |")
     lines += ["", "Candidate types by clustering (k-means on the standardised features, k by silhouette): "
               "agreement with the rules' primary types (adjusted Rand index) and the clusters of 5 % or more of "
