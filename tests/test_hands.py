@@ -407,3 +407,12 @@ def test_the_record_takes_its_shapes_from_the_hand():
         assert record.BY_NAME["joint_angles"].shape_for(5, hand) == (len(hand.joints),)
         assert record.BY_NAME["hand_force_n"].shape_for(5, hand) == (5, len(hand.part_names))
         assert record.index("contact_parts", "palm", hand=hand).tolist() == [0]
+
+
+def test_mjx_refuses_a_scene_whose_mesh_hull_it_would_read_as_nan():
+    """The Robotiq palm's convex hull has degenerate faces whose normals MJX-JAX computes as NaN (its grasps
+    then diverge): the mjx backend refuses the scene up front, naming the mesh and the backend that runs it."""
+    scene = SceneConfig("sphere", "large", n_objects=4, hand="robotiq3f")
+    engine = GraspEngine(scene, GraspConfig(**SHORT), backend="mjx", batch_size=1)
+    with pytest.raises(ValueError, match="rq_palm.*backend native"):
+        engine.physics()

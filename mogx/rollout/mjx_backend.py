@@ -133,6 +133,17 @@ def rollout_one(model: mujoco.MjModel, layout: SceneLayout, config: GraspConfig,
     return Final(end.data.qpos, end.data.qvel, end.data.ctrl, end.joints_before, end.diverged, end.n_ticks)
 
 
+def check_meshes(model: mujoco.MjModel, mx) -> None:
+    """ValueError naming the collision meshes whose convex hull, as MJX-JAX reads it, has faces without a
+    finite normal: degenerate faces, which turn its contacts to NaN (the Robotiq gripper's palm,
+    docs/journal.md, "MJX on the Robotiq gripper"), so that such a scene is refused, not diverged."""
+    bad = [model.mesh(i).name for i, convex in enumerate(mx._impl.mesh_convex)
+           if convex is not None and not np.isfinite(np.asarray(convex.face_normal)).all()]
+    if bad:
+        raise ValueError(f"MJX reads the convex hull of mesh(es) {', '.join(bad)} with degenerate faces (normals "
+                         f"not finite), which make its contacts NaN; run this scene on backend native")
+
+
 class MjxBackend:
     def __init__(self, model: mujoco.MjModel, layout: SceneLayout, config: GraspConfig, batch_size: int,
                  n_ticks: int, piles: np.ndarray, impl: str = "jax"):
@@ -141,6 +152,8 @@ class MjxBackend:
         use_compilation_cache()
         self.model, self.batch_size, self.n_ticks, self.impl = model, batch_size, n_ticks, impl
         self.mx = mjx.put_model(model, impl=impl)
+        if impl == "jax":
+            check_meshes(model, self.mx)
         self.warp_sizes = warp_sizes(model, piles) if impl == "warp" else None
         self._d0 = {}
         devices = jax.devices()
