@@ -85,10 +85,10 @@ class Thresholds:
 
 # A hand's own thresholds, on top of the defaults (set on the Barrett's labels), where its geometry parts the
 # types elsewhere and a tune set labelled by eye on that hand says where. The Shadow hand's fingers are short
-# (proximal 45 mm, the Barrett's 70): curled, they hold objects 10-27 mm below the palm, which its labellers read
-# as a cup on the hooked fingers and the Barrett's 38 mm read as a funnel. 10 mm is where the rules agree best
-# with the consensus of its tune set (tests/data/reference_labels_shadow_tray_tune.json: 7 of 23 at 5-10 mm, 6 at
-# 12-15, 4 at 20-25, 3 at 30-38; docs/journal.md, "The Shadow hand's types against labels by eye")
+# (proximal 45 mm, the Barrett's 70): curled, they hold objects mostly 10-27 mm below the palm, which its
+# labellers read as a cup on the hooked fingers and the Barrett's 38 mm as a funnel. 10 mm is where the rules
+# agree best with the consensus of its tune set (tests/data/reference_labels_shadow_tray_tune.json: 7 of 23 at
+# 5-10 mm, 6 at 12-15, 4 at 20-25, 3 at 30-38; docs/journal.md, "The Shadow hand's types against labels by eye")
 HAND_THRESHOLDS = {"shadow": dict(funnel_depth_m=0.010)}
 
 
