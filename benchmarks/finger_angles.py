@@ -20,7 +20,8 @@ from mogx.models.hand_kinematics import finger_angles_rad
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--hand", default="shadow", help=f"one of {', '.join(hands.NAMES)}")
-    parser.add_argument("--pair", help="two finger names, comma-separated (default: the opposing finger and the first)")
+    parser.add_argument("--pair", help="two finger names, comma-separated (default: the first finger the opposition "
+                                       "turns and the first it does not)")
     parser.add_argument("--flex", default="0.2,0.5,0.8,1.1,1.4", help="flexions, rad, comma-separated")
     parser.add_argument("--name", type=result_name)
     args = parser.parse_args()
@@ -30,7 +31,9 @@ def main():
     except ValueError as error:
         parser.error(str(error))
     names = [f.name for f in hand.fingers]
-    pair = args.pair.split(",") if args.pair else [hand.opposition.fingers[0], names[0]]
+    # by default the first finger the opposition turns and the first it does not
+    pair = args.pair.split(",") if args.pair else [hand.opposition.fingers[0],
+                                                   next(n for n in names if n not in hand.opposition.fingers)]
     if len(pair) != 2 or not set(pair) <= set(names):
         parser.error(f"--pair must be two of {', '.join(names)}, got {args.pair!r}")
     a, b = names.index(pair[0]), names.index(pair[1])
