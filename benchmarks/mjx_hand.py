@@ -5,40 +5,35 @@
 
 The same grasp ids of seed 0 on native and mjx (MJX-JAX): their held objects, finger targets and
 joint angles after the hold, and the seconds each took (MJX's include its compilation, minutes on a
-CPU). --hulls instead: each collision mesh of the hand as MJX's collision reads it (its convex hull,
-mujoco.mjx._src.mesh.convex): vertices, faces and faces whose normal is not finite (degenerate faces,
-which make MJX's contacts NaN). Writes benchmarks/results/NAME.json.
+CPU). --hulls instead: each mesh MJX's collision reads in that scene (its convex hull, as
+mogx.rollout.mjx_backend.mesh_hulls gives it): vertices, faces and faces whose normal is not finite
+(degenerate faces, which make MJX's contacts NaN). Writes benchmarks/results/NAME.json.
 """
 
 import argparse
 import time
 
-import mujoco
 import numpy as np
+from mujoco import mjx
 
 from _common import command_line, positive_int, result_name, save
 from mogx.models import hands
-from mogx.models.hand_kinematics import hand_alone
+from mogx.models.scene import compile_scene
 from mogx.rollout.engine import GraspEngine
+from mogx.rollout.mjx_backend import mesh_hulls
 from mogx.rollout.settings import kind_configs
 
 SMALL = {"stop_ticks": (5, 12), "hold_s": 0.12, "n_piles": 1, "lift_height_m": 0.06}  # a short grasp
 
 
-def hulls(hand: str) -> dict:
-    """mesh name -> (hull vertices, faces, faces with a non-finite normal) of each mesh a hand geom collides with."""
-    from mujoco.mjx._src import mesh as mjx_mesh  # MJX's own preprocessing of a mesh for its collision
-
-    model = hand_alone(hands.hand(hand).name)
-    meshes = sorted({int(model.geom_dataid[g]) for g in range(model.ngeom)
-                     if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_MESH and model.geom_contype[g]})
-    out = {}
-    for i in meshes:
-        convex = mjx_mesh.convex(model, i)
-        normals = np.asarray(convex.face_normal)
-        out[model.mesh(i).name] = dict(vertices=int(convex.vert.shape[0]), faces=int(normals.shape[0]),
-                                       nonfinite_normals=int((~np.isfinite(normals)).any(1).sum()))
-        print(f"{model.mesh(i).name:28s} {out[model.mesh(i).name]}")
+def hulls(scene) -> dict:
+    """mesh name -> its hull's vertices, faces and faces without a finite normal, for each mesh MJX collides
+    in the scene (mogx.rollout.mjx_backend.mesh_hulls; it skips meshes that can meet nothing)."""
+    model = compile_scene(scene)
+    out = {name: dict(vertices=v, faces=f, nonfinite_normals=d)
+           for name, (v, f, d) in mesh_hulls(model, mjx.put_model(model, impl="jax")).items()}
+    for name, row in out.items():
+        print(f"{name:28s} {row}")
     return out
 
 
@@ -48,18 +43,15 @@ def main():
     parser.add_argument("--grasps", type=positive_int, default=2)
     parser.add_argument("--n-objects", type=positive_int, default=8)
     parser.add_argument("--name", type=result_name, default="mjx_hand")
-    parser.add_argument("--hulls", action="store_true", help="only the hand's collision meshes as MJX reads them")
+    parser.add_argument("--hulls", action="store_true", help="only the scene's collision meshes as MJX reads them")
     args = parser.parse_args()
-    if args.hulls:
-        try:
-            save(args.name, dict(command=command_line("benchmarks/mjx_hand.py"), hand=args.hand, hulls=hulls(args.hand)))
-        except ValueError as error:
-            parser.error(str(error))
-        return
     try:
         grasp, scene = kind_configs("sphere", "large", {"n_objects": args.n_objects, **SMALL}, hand=args.hand)
     except ValueError as error:
         parser.error(str(error))
+    if args.hulls:
+        save(args.name, dict(command=command_line("benchmarks/mjx_hand.py"), hand=args.hand, hulls=hulls(scene)))
+        return
     rows, seconds = {}, {}
     for backend in ("native", "mjx"):
         start = time.perf_counter()

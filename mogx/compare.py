@@ -74,26 +74,24 @@ def hand_column(data_dir, out: Path, render: int) -> dict:
 
             replayer = Replayer(ds.config)
 
-            def example(i: int, name: str) -> dict:
+            def draw(i: int, file: str) -> dict:
                 image, _ = replayer.render(records["object"][i], records["size"][i], records["grasp_id"][i],
                                            records["held_mask"][i])
-                save_png(image, out / f"example_{hand.name}_{name}.png")
-                return dict(file=f"example_{hand.name}_{name}.png", grasp_id=int(records["grasp_id"][i]))
+                save_png(image, out / file)
+                return dict(file=file, grasp_id=int(records["grasp_id"][i]))
 
             for name, i in analyze.example_rows(labels, x, hand.part_names, records.get("hand_force_n")).items():
-                examples[name] = example(i, name)
+                examples[name] = draw(i, f"example_{hand.name}_{name}.png")
             # the combinations the paper's Barrett lacks, where this hand forms them: its most typical grasp of each
             for name, types, barrett in PAPER_COMBINATIONS:
                 shown = np.flatnonzero(shows(counts, types))
                 if not barrett and len(shown):
-                    combination_examples[name] = example(int(clustering.typical(x, shown, 1)[0]),
-                                                         "_".join(name.lower().replace("&", "").split()))
+                    slug = "_".join(name.lower().replace("&", "").split())
+                    combination_examples[name] = draw(int(clustering.typical(x, shown, 1)[0]),
+                                                      f"example_{hand.name}_{slug}.png")
             for u in clusters["uncovered"] if clusters else []:  # each candidate type's most typical grasp
                 i = int(clustering.typical(x, np.flatnonzero(result.labels == u["cluster"]), 1)[0])
-                image, _ = replayer.render(records["object"][i], records["size"][i], records["grasp_id"][i],
-                                           records["held_mask"][i])
-                u["file"] = f"cluster_{hand.name}_{u['cluster']}.png"
-                save_png(image, out / u["file"])
+                u["file"] = draw(i, f"cluster_{hand.name}_{u['cluster']}.png")["file"]
     n = max(len(rows), 1)
     return dict(
         dataset=str(Path(data_dir)), hand=hand.name, title=hand.title, successes=int(len(rows)),

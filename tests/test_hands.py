@@ -134,6 +134,21 @@ def test_the_description_names_what_the_model_has(name):
     assert len(hand.part_names) == 2 + sum(len(f.links) + 2 for f in hand.fingers)
 
 
+@pytest.mark.parametrize("name", NEW_HANDS)
+def test_a_pose_per_finger_sets_each_fingers_joints_from_its_own_flexion(name):
+    """Hand.pose with {finger: flexion}: each finger's joints as the whole hand free-closed to that flexion,
+    the opposition's as given; the same flexion for all is the scalar pose."""
+    hand = hands.hand(name)
+    opposition = hand.opposition.range_rad[1]
+    flexions = {f.name: 0.1 * (k + 1) for k, f in enumerate(hand.fingers)}
+    mixed = hand.pose(flexions, opposition)
+    for k, finger in enumerate(hand.fingers):
+        alone = hand.pose(flexions[finger.name], opposition)
+        for joint, _ in finger.pose:
+            assert mixed[joint] == pytest.approx(alone[joint]), (finger.name, joint)
+    assert hand.pose({f.name: 0.7 for f in hand.fingers}, opposition) == hand.pose(0.7, opposition)
+
+
 # --- the random walk, per finger ---------------------------------------------------------------------
 @pytest.mark.parametrize("name", hands.NAMES)
 def test_every_finger_walks_with_the_papers_frequencies_independently(name):
@@ -191,10 +206,8 @@ def _grasp(hand_name, objects, flex=1.3, opposition=None, depth_mm=30.0, stopped
     at `opposition` (its range's start by default), objects as {part: force_n} each, `stopped` fingers'
     targets ahead; `squeezed`: the objects press on each other, one group."""
     hand = hands.hand(hand_name)
+    pose = hand.pose(flex, hand.opposition.range_rad[0] if opposition is None else opposition)
     flex = {f.name: flex.get(f.name, 0.0) if isinstance(flex, dict) else flex for f in hand.fingers}
-    opposition = hand.opposition.range_rad[0] if opposition is None else opposition
-    pose = {joint: offset + gain * flex[hand.fingers[k].name] + opp_gain * opposition if k >= 0 else
-            offset + opp_gain * opposition for joint, gain, opp_gain, offset, k in hand.pose_terms}
     joints = np.array([pose.get(j, 0.0) for j in hand.joints])
     n, parts = len(objects), hand.part_names
     force = np.zeros((n, len(parts)), np.float32)

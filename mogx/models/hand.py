@@ -136,9 +136,11 @@ class Hand:
         return tuple((joint, *row) for joint, row in rows.items())
 
     def pose(self, flex_rad, opposition_rad) -> dict:
-        """Joint name -> qpos of the hand with every finger free-closed to flex_rad."""
-        return {joint: offset + flex_gain * flex_rad + opp_gain * opposition_rad
-                for joint, flex_gain, opp_gain, offset, _ in self.pose_terms}
+        """Joint name -> qpos of the hand with every finger free-closed to flex_rad, or each to its own
+        ({finger name: flexion}, a finger left out at 0)."""
+        flex = [flex_rad.get(f.name, 0.0) if isinstance(flex_rad, dict) else flex_rad for f in self.fingers]
+        return {joint: offset + flex_gain * (flex[k] if k >= 0 else 0.0) + opp_gain * opposition_rad
+                for joint, flex_gain, opp_gain, offset, k in self.pose_terms}
 
     def opposition_samples(self, n: int = 5) -> np.ndarray:
         lo, hi = self.opposition.range_rad

@@ -133,12 +133,20 @@ def rollout_one(model: mujoco.MjModel, layout: SceneLayout, config: GraspConfig,
     return Final(end.data.qpos, end.data.qvel, end.data.ctrl, end.joints_before, end.diverged, end.n_ticks)
 
 
+def mesh_hulls(model: mujoco.MjModel, mx) -> dict:
+    """mesh name -> (vertices, faces, faces without a finite normal) of each collision mesh's convex hull as
+    MJX-JAX reads it (mx: mjx.put_model(model)). A face without a finite normal is degenerate, and turns
+    MJX's contacts on that mesh to NaN."""
+    return {model.mesh(i).name: (int(convex.vert.shape[0]), int(convex.face_normal.shape[0]),
+                                 int((~np.isfinite(np.asarray(convex.face_normal))).any(1).sum()))
+            for i, convex in enumerate(mx._impl.mesh_convex) if convex is not None}
+
+
 def check_meshes(model: mujoco.MjModel, mx) -> None:
-    """ValueError naming the collision meshes whose convex hull, as MJX-JAX reads it, has faces without a
-    finite normal: degenerate faces, which turn its contacts to NaN (the Robotiq gripper's palm,
-    docs/journal.md, "MJX on the Robotiq gripper"), so that such a scene is refused, not diverged."""
-    bad = [model.mesh(i).name for i, convex in enumerate(mx._impl.mesh_convex)
-           if convex is not None and not np.isfinite(np.asarray(convex.face_normal)).all()]
+    """ValueError naming the collision meshes whose hull has degenerate faces (mesh_hulls; the Robotiq
+    gripper's palm, docs/journal.md, "MJX on the Robotiq gripper"), so that such a scene is refused, not
+    diverged."""
+    bad = [name for name, (_, _, degenerate) in mesh_hulls(model, mx).items() if degenerate]
     if bad:
         raise ValueError(f"MJX reads the convex hull of mesh(es) {', '.join(bad)} with degenerate faces (normals "
                          f"not finite), which make its contacts NaN; run this scene on backend native")
